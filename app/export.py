@@ -13,7 +13,8 @@ import os
 import threading
 import zipfile
 
-__all__ = ["ExportError", "png_bytes", "svg_text", "zip_bytes", "csv_metadata", "column_units"]
+__all__ = ["ExportError", "png_bytes", "svg_text", "zip_bytes", "csv_metadata", "column_units",
+           "MOBILITY_VIEW_CSV", "mobility_view_table"]
 
 _LOCK = threading.Lock()
 #: seconds the headless browser may take to load Bokeh and draw a view (Bokeh's default,
@@ -146,17 +147,114 @@ def column_units(name: str, table) -> dict[str, str]:
     return out
 
 
-def csv_metadata(name: str, table, config, preset: str, grid, version: str) -> str:
-    """Two comment lines above an exported CSV: railmodel version, preset, frequency grid
-    and the configuration in SI (as ``--set``); then the unit of every column. Readers:
-    ``pandas.read_csv(f, comment="#")``, ``numpy.genfromtxt(f, skip_header=2, ...)``."""
+def csv_metadata(name: str, table, config, preset: str, grid, version: str,
+                 units: dict | None = None, view: str = "") -> str:
+    """Two comment lines above an exported CSV: railmodel version, preset, frequency grid,
+    what the view showed (``view``, e.g. the mobility points and quantity) and the
+    configuration in SI (as ``--set``); then the unit of every column (``units``, else
+    :func:`column_units`). Readers: ``pandas.read_csv(f, comment="#")``,
+    ``numpy.genfromtxt(f, skip_header=2, ...)``."""
     def clean(v):
         return str(v).replace("\n", " ").replace("\r", " ")
     cfg = "; ".join(f"{k}={clean(v)}" for k, v in config.items())
-    units = "; ".join(f"{c} [{u}]" for c, u in column_units(name, table).items())
+    cols = units if units is not None else column_units(name, table)
+    units_text = "; ".join(f"{c} [{clean(u)}]" for c, u in cols.items())
+    shown = f"view: {clean(view)}; " if view else ""
     return (f"# railmodel {clean(version) or 'development'}; {name}; preset {clean(preset)}; "
-            f"grid {grid[0]:g}-{grid[1]:g} Hz, {grid[2]} points; configuration (SI): {cfg}\n"
-            f"# units: {units}\n")
+            f"grid {grid[0]:g}-{grid[1]:g} Hz, {grid[2]} points; {shown}"
+            f"configuration (SI): {cfg}\n"
+            f"# units: {units_text}\n")
+
+
+#: the Mobility view's curves as drawn: the chosen points in the chosen quantity
+MOBILITY_VIEW_CSV = "mobility_view.csv"
+#: SI unit of each mobility quantity (complex parts); the dB reference is app.points'
+_QUANTITY_UNITS = {"receptance": "m/N", "mobility": "m/(s N)", "accelerance": "m/(s^2 N)"}
+
+
+def _point_text(section, cfg, spec: str) -> str:
+    """A spec with the contact point's place (``y@contact`` at z = 5 mm...)."""
+    from . import points
+
+    out = []
+    for p in dict.fromkeys(points.parse_spec(spec)):
+        if p.endswith("@contact"):
+            pt = points.resolve(section, cfg, p)
+            out.append(f"{p} at y = {1e3 * pt.y:.4g} mm, z = {1e3 * pt.z:.4g} mm, "
+                       "solver axes")
+    return spec + (f" ({', '.join(out)})" if out else "")
+
+
+def mobility_view_table(snap: dict) -> tuple[dict, dict, str]:
+    """(table, units, view text) of the Mobility view as a session's snapshot
+    (``app.main.Dashboard._snapshot``) draws it: for each chosen point
+    (:mod:`app.points`, ``contact`` at ``noise.contact_offset``) the complex quantity
+    (real, imag, SI), its level (dB, the view's axis) and phase (deg); per-wave parts and
+    the classical Timoshenko model when the view shows them. The same cached stages as
+    the view (:func:`app.compute.view_data`), so the numbers are the plotted ones.
+
+    On periodic track the view draws the three thesis mobilities at the load positions
+    (mid-span, above a sleeper, the contact position) in mobility: so does the table,
+    and the view text says that the chosen points do not apply there."""
+    import numpy as np
+
+    from . import compute, compute_extra, points
+
+    key, grid = snap["key"], snap["grid"]
+    cfg = dict(key)
+    table: dict = {}
+    units: dict = {"frequency_hz": "Hz"}
+
+    def put(col, values, unit):
+        table[col] = values
+        units[col] = unit
+
+    def complex_cols(tag, v, unit, level_ref):
+        v = np.asarray(v)
+        put(f"real_{tag}", v.real, unit)
+        put(f"imag_{tag}", v.imag, unit)
+        if level_ref is not None:
+            with np.errstate(divide="ignore"):
+                put(f"db_{tag}", 20 * np.log10(np.abs(v)), level_ref)
+            put(f"phase_deg_{tag}", np.degrees(np.angle(v)), "deg")
+
+    if compute_extra.periodic(key):
+        q = "mobility"
+        unit, ref = _QUANTITY_UNITS[q], points.QUANTITIES[q][1]
+        positions = compute_extra.load_positions(key)
+        names = list(compute.MOBILITIES)
+        for name in names:
+            r = compute_extra.periodic_mobility(key, grid, name)
+            table.setdefault("frequency_hz", np.asarray(r["frequency"], float))
+            fp, rp = compute.MOBILITIES[name]
+            spec = fp if fp == rp else f"{fp}>{rp}"
+            for lab, v in r["curves"].items():
+                complex_cols(f"{spec}@{lab.replace(' ', '_')}", v, unit, ref)
+        where = "; ".join(f"{lab} {x:.4g} m from a sleeper" for lab, x in positions.items())
+        view = (f"periodic track: mobility of {', '.join(names)} with the load at {where} "
+                "(the chosen points apply on continuous track only)")
+        return table, units, view
+    q = snap.get("quantity", "mobility")
+    specs = points.split(snap.get("points", points.join(points.DEFAULT)))
+    unit, ref = _QUANTITY_UNITS[q], points.QUANTITIES[q][1]
+    section = compute.track(key).section
+    for spec in specs:
+        r = compute.mobility(key, grid, spec, "coupled", q)
+        table.setdefault("frequency_hz", np.asarray(r["frequency"], float))
+        complex_cols(spec, r["total"], unit, ref)
+        if snap.get("per_wave"):
+            for lab, v in r["per_wave"].items():
+                complex_cols(f"{spec}_{lab}", v, f"{unit} (one wave's part)", None)
+        if snap.get("classical"):
+            c = compute.mobility(key, grid, spec, "timoshenko", q)
+            complex_cols(f"{spec}_timoshenko", c["total"], f"{unit} (classical Timoshenko)",
+                         ref)
+    extras = [w for w, on in (("per-wave parts", snap.get("per_wave")),
+                              ("classical Timoshenko", snap.get("classical"))) if on]
+    view = (f"mobility view, {q} ({unit}); points (force>response) "
+            + ", ".join(_point_text(section, cfg, s) for s in specs)
+            + (f"; with {' and '.join(extras)}" if extras else ""))
+    return table, units, view
 
 
 def zip_bytes(files: dict[str, bytes | str]) -> bytes:

@@ -1018,8 +1018,11 @@ class Dashboard(pn.viewable.Viewer):
                           [(k, overlays.display(k, a), overlays.display(k, b)) for k, a, b in d])
 
     def export_table_names(self) -> list[str]:
+        from . import export
+
         names = ["cuton.csv", "dispersion.csv", "wavedecay.csv", "tdr_vertical.csv",
                  "tdr_lateral.csv", "iso3095_margins.csv", "shapes.csv"]
+        names += [export.MOBILITY_VIEW_CSV]  # the Mobility view's chosen points
         names += [f"mobility_{m.split(' (')[0].replace(' ', '_')}.csv"
                   for m in compute.MOBILITIES]
         if compute.noise_available():
@@ -1036,6 +1039,13 @@ class Dashboard(pn.viewable.Viewer):
                                    layout.version()) + table_to_csv(table)
 
     def export_csv(self, name: str) -> str:
+        from . import export
+
+        if name == export.MOBILITY_VIEW_CSV:  # what the Mobility view shows (its points)
+            st = self.state
+            table, units, view = export.mobility_view_table(self._snapshot())
+            return export.csv_metadata(name, table, st.config, st.preset, self._grid(),
+                                       layout.version(), units, view) + table_to_csv(table)
         tables = compute.export_tables(self.state.key, self._grid(),
                                        self.state.shape_frequency, self.state.classical)
         return self._csv_text(name, tables[name])
@@ -1075,6 +1085,9 @@ class Dashboard(pn.viewable.Viewer):
                              shape_frequency, snap["classical"])
         files: dict = {n: export.csv_metadata(n, t, *meta) + table_to_csv(t)
                        for n, t in tables.items()}
+        table, units, view = export.mobility_view_table(snap)  # the chosen points
+        files[export.MOBILITY_VIEW_CSV] = export.csv_metadata(
+            export.MOBILITY_VIEW_CSV, table, *meta, units, view) + table_to_csv(table)
         files["configuration.json"] = config_json
         tick("tables")
         for name in names:
