@@ -82,8 +82,8 @@ def tag_sources(pane) -> int:
         for j, op in enumerate(plot.traverse(lambda p: p, [OverlayPlot])):
             subs = list(op.subplots.values())
             names = {len(subs) - 1: f"rm-anim-{j}"}
-            if len(subs) == 3:
-                names[1] = f"rm-anim-ref-{j}"
+            if len(subs) >= 3:  # the reference's path comes right before (named overlays
+                names[len(subs) - 2] = f"rm-anim-ref-{j}"  # before it: still, app.overlays
             for i, name in names.items():
                 src = subs[i].handles.get("source")
                 if src is not None:

@@ -2,7 +2,8 @@
 
 An engineer keeps several variants ("soft pad", "USP"...) by name (at most
 :data:`MAX_OVERLAYS`); each is drawn dash-dotted in its own colour over the
-Mobility, Decay (EN 15461 rates) and Noise (total SPL) views, and the
+Dispersion (wavenumbers), Mobility, Decay (EN 15461 rates), Wave shapes (the
+overlay's displaced outline) and Noise (total SPL) views, and the
 difference table lists, for the current configuration and each overlay, the
 keys that differ (display units), the overall A-weighted levels and the
 cut-on frequencies, with each overlay's difference from the current one.
@@ -27,16 +28,16 @@ from railmodel.config import KEYS
 from railmodel.errors import InputError
 
 from . import safe
-from .state import freeze
+from .state import MAX_OVERLAY_NAME, MAX_OVERLAYS, check_overlay_name, freeze
 
 __all__ = ["MAX_OVERLAYS", "MAX_NAME", "COLORS", "Overlays", "display", "check_name",
            "extend", "table_rows", "table_html"]
 
-MAX_OVERLAYS = 5
-MAX_NAME = 40
+MAX_NAME = MAX_OVERLAY_NAME
 #: one colour per overlay slot (none of the wave colours of app.views)
 COLORS = ("#e6194b", "#3cb44b", "#4363d8", "#f58231", "#911eb4")
 _DASH = "dashdot"
+_COLOR_NAMES = dict(zip(COLORS, ("red", "green", "blue", "orange", "purple")))
 
 
 def display(key: str, value) -> str:
@@ -53,14 +54,9 @@ def display(key: str, value) -> str:
 
 
 def check_name(name, taken=()) -> str:
-    """An overlay name: 1 to MAX_NAME printable characters, not used yet."""
-    text = re.sub(r"\s+", " ", str(name if name is not None else "")).strip()
-    if not text or len(text) > MAX_NAME or re.search(r"[\x00-\x1f\x7f]", text):
-        raise InputError("overlay name", text[:MAX_NAME + 3],
-                         f"1 to {MAX_NAME} printable characters")
-    if text in taken:
-        raise InputError("overlay name", text, "a name not used by another overlay")
-    return text
+    """An overlay name: 1 to MAX_NAME printable characters, not used yet
+    (:func:`app.state.check_overlay_name`: a link's overlays are checked the same way)."""
+    return check_overlay_name(name, taken)
 
 
 class Overlays(param.Parameterized):
@@ -89,6 +85,19 @@ class Overlays(param.Parameterized):
                                     "config": dict(state.config),
                                     "settings": state.settings()}]
         return None
+
+    def restore(self, entries, settings: dict | None = None) -> None:
+        """The overlays [(name, configuration)] of a link (checked by
+        :func:`app.state.parse_overlay_query`), colours in order."""
+        self.error = ""
+        items = [{"name": n, "color": c, "config": dict(cfg), "settings": dict(settings or {})}
+                 for (n, cfg), c in zip(list(entries)[:MAX_OVERLAYS], COLORS)]
+        if self.entries() != [(o["name"], o["config"]) for o in items]:
+            self.items = items
+
+    def entries(self) -> list:
+        """[(name, configuration)] of the overlays (what a link carries)."""
+        return [(o["name"], dict(o["config"])) for o in self.items]
 
     def remove(self, name) -> None:
         self.error = ""
@@ -147,8 +156,13 @@ def extend(view: str, obj, snap: Mapping[str, Any]):
     from . import compute, points, views
 
     ovs = snap.get("overlays") or ()
-    if obj is None or not ovs or view not in ("Mobility", "Decay", "Noise"):
+    if obj is None or not ovs or view not in ("Dispersion", "Mobility", "Decay",
+                                              "Wave shapes", "Noise"):
         return obj
+    if view == "Dispersion":
+        return _dispersion(obj, snap, ovs)
+    if view == "Wave shapes":
+        return _shapes(obj, snap, ovs)
     panels = list(obj.values())
     extra: list[list] = [[] for _ in panels]
     grid = snap["grid"]
@@ -190,6 +204,86 @@ def extend(view: str, obj, snap: Mapping[str, Any]):
                                    color))
     new = [_with(p, e, w) for p, e, w in zip(panels, extra, widen)]
     return hv.Layout(new).cols(1)
+
+
+def _curve_vdim(panel, default: str) -> str:
+    """The value dimension of a panel's first curve (a periodic panel starts with its
+    stop-band rectangles)."""
+    import holoviews as hv
+
+    for el in (panel.values() if isinstance(panel, hv.Overlay) else [panel]):
+        if isinstance(el, hv.Curve):
+            return el.vdims[0].name
+    return default
+
+
+def _dispersion(obj, snap, ovs):
+    """Every overlay's wavenumbers (Re, -Im: of the Bloch waves, unfolded, on periodic
+    supports) dash-dotted in its colour, all its waves under one legend entry (its name)."""
+    import holoviews as hv
+
+    from . import periodic_view
+
+    panels = list(obj.values())
+    extra: list[list] = [[] for _ in panels]
+    for name, color, key in ovs:
+        f, _labels, re_, im = periodic_view._wavenumbers(periodic_view._sets(key,
+                                                                             snap["grid"]))
+        for i, vals in enumerate((re_, im)[:len(panels)]):
+            ylab = _curve_vdim(panels[i], ("Re ξ (rad/m)", "−Im ξ (rad/m)")[i])
+            for j in range(vals.shape[1]):
+                y = np.where(vals[:, j] > 1e-6, vals[:, j], np.nan)  # log axis: gaps
+                extra[i].append(_curve(f, y, "Frequency (Hz)", ylab, name, color))
+    return hv.Layout([_with(p, e) for p, e in zip(panels, extra)]).cols(1).opts(
+        shared_axes=False)
+
+
+def _shape_sets(key, frequency: float) -> dict:
+    from . import compute, compute_extra
+
+    return compute_extra.bloch_shapes(key, frequency) if compute_extra.periodic(key) else \
+        compute.shapes(key, frequency)
+
+
+def _shapes(obj, snap, ovs):
+    """In each wave's panel, every overlay's outline displaced by the same wave (same
+    name) at the view's phase and scale, dash-dotted in its colour; waves an overlay
+    does not have are left out. Drawn before this track's own displaced outline (the
+    animation moves the last path of a panel; overlays keep the still phase)."""
+    import holoviews as hv
+
+    from . import views
+
+    f = round(snap["shape_frequency"], 6)
+    mine = _shape_sets(snap["key"], f)
+    theirs = [(name, color, _shape_sets(key, f)) for name, color, key in ovs]
+    phase = np.radians(snap.get("phase", 0.0))
+    scale = snap.get("shape_scale", 1.0)
+    closed = lambda a: np.append(a, a[:1])  # noqa: E731
+    panels = list(obj.values())
+    out = []
+    for j, p in enumerate(panels):
+        lab = mine["labels"][j] if j < len(mine["labels"]) else None
+        items = list(p.values()) if isinstance(p, hv.Overlay) else [p]
+        extra = []
+        for name, color, s in theirs:
+            if lab not in s["labels"]:
+                continue
+            u = s["u"][s["labels"].index(lab)]
+            k = scale * 0.15 * float(np.ptp(s["y"])) / (float(np.max(np.abs(u))) or 1.0)
+            d = np.real(u * np.exp(1j * phase))
+            extra.append(views._el(hv.Path, [(closed(s["z"] + k * d[:, 1]),
+                                              closed(-(s["y"] + k * d[:, 0])))],
+                                   ["x", "y"], [], name, color=color, line_dash=_DASH,
+                                   line_width=1.5, line_join="round"))
+        # after the undeformed outline (and the reference, which the animation names
+        # by its place before the last path), before this track's displaced outline
+        at = len(items) - 1
+        # no legend in a 230 px panel (it would cover the rail): the colours are the
+        # overlays' own in every view, named in the table under the views
+        out.append(p.clone(items[:1] + extra + items[1:at] + items[at:]).opts(
+            show_legend=False) if extra else p)
+    return hv.Layout(out).cols(4).opts(title=obj.opts.get().kwargs.get("title", ""))
 
 
 # --- the difference table ----------------------------------------------------------------
@@ -254,6 +348,9 @@ def table_html(current: Mapping[str, Any], ovs) -> str:
     if not ovs:
         return ""
     header, rows = table_rows(current, ovs)
-    return ("<p><b>Named overlays</b> (dash-dotted; differences from the current "
-            "configuration in brackets)</p>" + safe.table(header, rows, css="rm-table "
+    colours = safe.esc(", ".join(f"{name} {_COLOR_NAMES.get(c, c)}" for name, c, _ in ovs))
+    return ("<p><b>Named overlays</b> (dash-dotted in their colours on every view: "
+            f"{colours}; Wave shapes: at the still phase, "
+            "Play moves this track only; differences from the current configuration in "
+            "brackets)</p>" + safe.table(header, rows, css="rm-table "
                                                           "rm-overlay-diff"))

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from typing import Any, Mapping
 
 import param
@@ -31,7 +32,8 @@ from . import inputs
 from . import points as pts
 
 __all__ = ["AppState", "VIEW_SETTINGS", "config_to_jsonable", "config_from_jsonable",
-           "freeze", "check_frequencies", "N_MAX", "F_LOW", "F_HIGH"]
+           "freeze", "check_frequencies", "N_MAX", "F_LOW", "F_HIGH", "MAX_OVERLAYS",
+           "MAX_OVERLAY_NAME", "check_overlay_name", "overlay_query", "parse_overlay_query"]
 
 #: the app's frequency grid: at most N_MAX points (the CLI allows 100000: one session
 #: must not block a shared server), frequencies in [F_LOW, F_HIGH] Hz
@@ -42,6 +44,96 @@ F_LOW, F_HIGH = 0.1, 50000.0
 VIEW_SETTINGS = {"fmin": float, "fmax": float, "n": int, "shape_frequency": float,
                  "shape_scale": float, "classical": bool, "per_wave": bool,
                  "quantity": str, "points": str}
+
+
+#: named overlays (app.overlays) a session keeps and a link carries, and their names' length
+MAX_OVERLAYS = 5
+MAX_OVERLAY_NAME = 40
+#: a link's overlays: ``overlay1=NAME;KEY=VALUE;...`` (the keys where the overlay differs
+#: from the link's own configuration, values as the link's; ``;`` and ``\\`` in a name or
+#: value escaped with a backslash)
+_OVERLAY_PARAM = re.compile(r"overlay(\d{1,3})$")
+
+
+def check_overlay_name(name, taken=()) -> str:
+    """An overlay name: 1 to MAX_OVERLAY_NAME printable characters, not used yet."""
+    text = re.sub(r"\s+", " ", str(name if name is not None else "")).strip()
+    if not text or len(text) > MAX_OVERLAY_NAME or re.search(r"[\x00-\x1f\x7f]", text):
+        raise InputError("overlay name", text[:MAX_OVERLAY_NAME + 3],
+                         f"1 to {MAX_OVERLAY_NAME} printable characters")
+    if text in taken:
+        raise InputError("overlay name", text, "a name not used by another overlay")
+    return text
+
+
+def _query_value(v) -> str:
+    """A configuration value as a link writes it (exact floats, "none", "inf")."""
+    if v is None:
+        return "none"
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else str(_encode(v))
+    return str(_encode(v))
+
+
+def _esc(text: str) -> str:
+    return str(text).replace("\\", "\\\\").replace(";", "\\;")
+
+
+def _fields(text: str) -> list[str]:
+    """``a;b\\;c`` -> ["a", "b;c"] (the escapes of :func:`_esc` undone)."""
+    out, cur, it = [], [], iter(str(text))
+    for ch in it:
+        if ch == "\\":
+            cur.append(next(it, ""))
+        elif ch == ";":
+            out.append("".join(cur))
+            cur = []
+        else:
+            cur.append(ch)
+    out.append("".join(cur))
+    return out
+
+
+def overlay_query(overlays, config: Mapping[str, Any]) -> dict[str, str]:
+    """``{"overlay1": "NAME;KEY=VALUE;..."}`` of named overlays [(name, configuration)]:
+    each with the keys where it differs from ``config`` (the link's configuration)."""
+    q = {}
+    for i, (name, cfg) in enumerate(overlays, start=1):
+        keys = [k for k in dict.fromkeys([*cfg, *config]) if k in cfg and
+                cfg.get(k) != config.get(k)]
+        q[f"overlay{i}"] = ";".join([_esc(name)] + [f"{k}={_esc(_query_value(cfg[k]))}"
+                                                    for k in keys])
+    return q
+
+
+def parse_overlay_query(query: Mapping[str, str], config: Mapping[str, Any]
+                        ) -> tuple[list, list[str]]:
+    """(overlays [(name, configuration)], messages) of a link's ``overlayN`` entries over
+    the link's configuration: each checked (name, keys, values, the track railmodel
+    builds); a wrong entry is left out and named in the messages, never applied."""
+    items, msgs = [], []
+    entries = sorted(((int(m.group(1)), k) for k in query
+                      if (m := _OVERLAY_PARAM.match(k))))
+    for _, k in entries:
+        what = k
+        try:
+            if len(items) >= MAX_OVERLAYS:
+                raise InputError("overlays", len(items) + 1, f"at most {MAX_OVERLAYS}")
+            name, *pairs = _fields(query[k])
+            name = check_overlay_name(name, [n for n, _ in items])
+            what = f"{k} ({name})"
+            cfg = dict(config)
+            for pair in pairs:
+                key, eq, value = pair.partition("=")
+                if not eq:
+                    raise InputError("overlay setting", pair, "KEY=VALUE")
+                cfg[key.strip()] = _decode(key.strip(), value)
+            build_track(inputs.solver_config(cfg))
+        except InputError as exc:
+            msgs.append(f"{what} left out: {exc}")
+            continue
+        items.append((name, cfg))
+    return items, msgs
 
 
 def freeze(cfg: Mapping[str, Any]) -> tuple:
@@ -96,6 +188,8 @@ class AppState(param.Parameterized):
                             doc="mobility view: receptance, mobility or accelerance")
     points = param.String(default=pts.join(pts.DEFAULT),
                           doc="mobility view: app.points specs joined by ';'")
+    overlays = param.List(default=[], doc="named overlays [(name, configuration)] "
+                          "(app.overlays.Overlays follows them); carried in the URL")
     reference = param.Dict(default=None, allow_None=True,
                            doc="pinned reference: {'config': ..., 'settings': ...}")
     errors = param.Dict(default={}, doc="field -> InputError message of the last rejection")
@@ -275,11 +369,11 @@ class AppState(param.Parameterized):
         q = {"preset": self.preset}
         for k, v in self.config.items():
             if base.get(k) != v:
-                q[k] = "none" if v is None else str(_encode(v)) if not isinstance(v, float) \
-                    else repr(v) if math.isfinite(v) else _encode(v)
+                q[k] = _query_value(v)
         for name in VIEW_SETTINGS:
             if getattr(self, name) != self.param[name].default:
                 q[name] = str(getattr(self, name))
+        q.update(overlay_query(self.overlays, self.config))  # named overlays, as diffs
         return q
 
     def load_query(self, query: Mapping[str, str]) -> str | None:
@@ -291,11 +385,14 @@ class AppState(param.Parameterized):
         q = dict(query)
         preset = q.pop("preset", self.preset)
         settings = {k: q.pop(k) for k in list(q) if k in VIEW_SETTINGS}
+        links = {k: q.pop(k) for k in list(q) if _OVERLAY_PARAM.match(k)}
         err = self.load_json(json.dumps({"preset": preset, "config": q,
                                          "settings": settings}))
         if err is None:
-            self._set_error_text("url", None)
-            return None
+            msgs = self._load_overlays(links)
+            text = "link: " + "; ".join(msgs) if msgs else None
+            self._set_error_text("url", text)
+            return text
         self._error("load", None)
         msgs = []
         if preset not in PRESETS:
@@ -316,9 +413,18 @@ class AppState(param.Parameterized):
             except InputError as exc:
                 msgs.append(str(exc))
         self.param.update(preset=preset, config=cfg, **good)
+        msgs += self._load_overlays(links)
         text = "link: " + "; ".join(msgs)
         self._set_error_text("url", text)
         return text
+
+    def _load_overlays(self, links: Mapping[str, str]) -> list[str]:
+        """The link's named overlays over the configuration now applied (the link's);
+        the messages of the entries left out."""
+        items, msgs = parse_overlay_query(links, self.config)
+        if items != self.overlays:
+            self.overlays = items
+        return msgs
 
     def _set_error_text(self, field: str, text: str | None) -> None:
         errs = dict(self.errors)

@@ -1,4 +1,4 @@
-"""Tools next to the plots: mobility points and quantity, lock-axes, numeric slider entries.
+"""Tools next to the plots: mobility points and quantity, overlays, lock-axes, numeric entries.
 
 Panel widgets only; the logic they drive lives in :mod:`app.points` and
 :class:`app.state.AppState` (validated settings, carried in the URL).
@@ -158,9 +158,22 @@ class OverlayControls:
         self.error = pn.pane.HTML("", css_classes=["rm-error", "rm-overlay-error"],
                                   visible=False, styles={"color": "#b00020"})
         overlays.param.watch(self._sync, ["items", "error"])
+        # the state carries them in the URL: a link's overlays come in through it
+        overlays.param.watch(self._to_state, ["items"])
+        state.param.watch(self._from_state, ["overlays"])
+        self._from_state()
         self.panel = pn.Column(pn.Row(self.name, self.add, margin=0),
                                pn.Row(self.choice, self.remove, margin=0), self.error,
                                margin=0)
+
+    def _to_state(self, *_events) -> None:
+        entries = self.overlays.entries()
+        if entries != self.state.overlays:
+            self.state.overlays = entries
+
+    def _from_state(self, *_events) -> None:
+        if self.state.overlays != self.overlays.entries():
+            self.overlays.restore(self.state.overlays, self.state.settings())
 
     def add_named(self, name) -> str | None:
         name = name or f"overlay {len(self.overlays.items) + 1}"
