@@ -1,0 +1,85 @@
+"""Issue 13 in the browser: a shared link with named overlays opens with them in the
+legends and the difference table (a bad entry left out with a message near the plots),
+and the Mobility view's chosen points download as a CSV."""
+
+import os
+import urllib.parse
+
+import pytest
+
+pytest.importorskip("playwright")
+
+from railmodel.app import export  # noqa: E402
+
+from .test_browser import open_ready, tab, wait_for  # noqa: E402
+
+#: the text of every legend item of the page
+LEGEND_JS = """() => { const out = [];
+  for (const d of Bokeh.documents) for (const m of d.all_models)
+    if (m.type === "LegendItem" && m.label && m.label.value !== undefined)
+      out.push(m.label.value);
+  return out; }"""
+
+NAME = "soft <b>x</b>"
+
+
+def settled(dash, name):
+    wait_for(lambda: dash._pending is None and dash.active_view == name
+             and name not in dash._stale, timeout=120)
+
+
+def test_a_link_with_overlays_opens_with_them_in_legend_and_table(server, page, artifacts):
+    url, sessions = server
+    query = "?" + urllib.parse.urlencode({
+        "pad.ky": "300e6", "overlay1": f"{NAME};pad.ky=60000000.0",
+        "overlay2": "broken <i>;pad.ky=-1"})
+    dialogs = []
+    page.on("dialog", lambda d: (dialogs.append(d.message), d.dismiss()))
+    open_ready(page, url, query)
+    dash = sessions[-1]
+    wait_for(lambda: dash.overlays.names() == [NAME], what="overlay restored")
+    assert dash.state.config["pad.ky"] == 300e6
+    settled(dash, "Dispersion")
+    # the Dispersion legend: one entry for the overlay (all its waves)
+    wait_for(lambda: page.evaluate(LEGEND_JS).count(NAME) == 2, what="overlay in legends")
+    # the difference table under the views, the name as text
+    table = page.locator(".rm-overlay-table table")
+    wait_for(lambda: table.count() and NAME in table.inner_text(), what="overlay table")
+    assert table.locator("th").all_inner_texts() == ["", "current", NAME]
+    assert "60 MN/m" in table.inner_text()
+    # the bad entry: left out, said near the plots (as text)
+    msg = page.locator(".rm-message p")
+    wait_for(lambda: msg.count() and "overlay2" in msg.first.inner_text(), what="message")
+    assert "broken <i>" in msg.first.inner_text() and "left out" in msg.first.inner_text()
+    # the address keeps the good overlay only
+    wait_for(lambda: "overlay1" in urllib.parse.parse_qs(urllib.parse.urlparse(
+        page.url).query))
+    q = urllib.parse.parse_qs(urllib.parse.urlparse(page.url).query)
+    assert q["overlay1"] == [f"{NAME};pad.ky=60000000.0"] and "overlay2" not in q
+    page.screenshot(path=os.path.join(artifacts, "ux_overlay_link_dispersion.png"))
+    tab(page, "Wave shapes")
+    settled(dash, "Wave shapes")
+    page.wait_for_timeout(1500)  # the figures' last draw
+    page.screenshot(path=os.path.join(artifacts, "ux_overlay_link_shapes.png"))
+    assert dialogs == []
+
+
+def test_mobility_view_csv_downloads_the_chosen_quantity(server, page):
+    url, sessions = server
+    open_ready(page, url, "?points=y%40contact%3Bz%40pos2&noise.contact_offset=0.01")
+    dash = sessions[-1]
+    tab(page, "Mobility")
+    settled(dash, "Mobility")
+    page.locator(".rm-quantity button", has_text="receptance").click()
+    wait_for(lambda: dash.state.quantity == "receptance")
+    page.locator(".rm-table-select select").select_option(export.MOBILITY_VIEW_CSV)
+    with page.expect_download(timeout=60000) as d:
+        page.locator(".rm-dl-csv button").click()
+    assert d.value.suggested_filename == export.MOBILITY_VIEW_CSV
+    lines = open(d.value.path(), encoding="utf-8").read().splitlines()
+    assert "view: mobility view, receptance (m/N)" in lines[0]
+    assert "noise.contact_offset=0.01;" in lines[0]
+    assert "real_y@contact [m/N]" in lines[1] and "db_z@pos2 [dB re 1 m/N]" in lines[1]
+    assert lines[2].split(",")[:5] == ["frequency_hz", "real_y@contact", "imag_y@contact",
+                                       "db_y@contact", "phase_deg_y@contact"]
+    assert len(lines) == 3 + dash.state.n
