@@ -2,8 +2,8 @@
 
 :func:`build` draws the Dispersion, Mobility, Decay and Wave-shape views of a
 track on periodic supports (Bloch waves, stop bands shaded, pinned-pinned
-marked; mobility with the load at mid-span, above a sleeper and at the
-contact position); :func:`extend` adds to the views of any track the ISO 3095
+marked, a table of the continuous-equivalent cut-ons beside the stop bands; mobility
+with the load at mid-span, above a sleeper and at the contact position); :func:`extend` adds to the views of any track the ISO 3095
 margins and the wave-method decay beside EN 15461 (Decay) and the wheel's
 natural frequencies and share of the A-weighted level (Noise). Data come from
 :mod:`app.compute` and :mod:`app.compute_extra`; the elements are styled
@@ -22,8 +22,8 @@ import numpy as np
 from . import compute, compute_extra, safe, views
 from .views import _c, _curve, _el, db
 
-__all__ = ["build", "extend", "bloch_dispersion_plot", "periodic_mobility_plot", "margin_plot",
-           "add_wave_decay", "add_wheel_modes", "GROUP_COLORS", "FAMILY_COLORS",
+__all__ = ["build", "extend", "bloch_dispersion_plot", "cuton_html", "periodic_mobility_plot",
+           "margin_plot", "add_wave_decay", "add_wheel_modes", "GROUP_COLORS", "FAMILY_COLORS",
            "POSITION_COLORS"]
 
 _H = views._H
@@ -118,6 +118,53 @@ def bloch_dispersion_plot(sol, bands, ref=None) -> hv.Layout:
             framewise=True, logx=True, logy=True, responsive=True, height=_H,
             legend_position="right", xlabel=F, ylabel=name, title=title))
     return hv.Layout(panels).cols(1)
+
+
+#: rows of app.compute.cuton on periodic track that are not cut-ons of the smeared track
+_BAND_ROWS = ("pinned-pinned:", "stop-band:")
+_KD = {"pi": "π", "0": "0"}
+
+
+def cuton_html(cut: dict, bands, grid: tuple) -> str:
+    """The Dispersion view's table on periodic track, four labelled rows: the cut-ons of
+    the continuous equivalent (the supports smeared per metre: the same cut-ons as the
+    continuous track, railmodel ``cuton``'s first rows), the Bloch waves' own cut-ons (a
+    wave's lowest band edge when it opens a pass band), the undamped track's stop bands
+    (lower-upper, the Bloch wavenumber kd at their edges) and the pinned-pinned
+    frequencies. A frequency outside the view's grid says so."""
+    lo, hi = grid[0], grid[1]
+
+    def where(*fs) -> str:
+        return "" if all(lo <= f <= hi for f in fs) else " (off the plot)"
+
+    smeared = sorted((float(f), str(w)) for f, w in zip(cut["frequency_hz"], cut["wave"])
+                     if not str(w).startswith(_BAND_ROWS))
+    # a wave whose lowest band edge opens a pass band cuts on there (below it no Bloch
+    # wave of that name propagates)
+    first: dict = {}
+    for e in sorted(bands.edges, key=lambda e: e.frequency):
+        first.setdefault(e.wave, e)
+    bloch = sorted((e.frequency, w) for w, e in first.items() if e.opening)
+    rows = [("cut-on, continuous equivalent (supports smeared per metre)",
+             [f"<b>{safe.esc(w)}</b> {f:.4g} Hz{where(f)}" for f, w in smeared]
+             or ["none (free rail or no support resonance)"]),
+            ("cut-on on the periodic supports (first pass band opens, 20 Hz – 5 kHz)",
+             [f"<b>{safe.esc(w)}</b> {f:.4g} Hz{where(f)}" for f, w in bloch]
+             or ["none between 20 Hz and 5 kHz"]),
+            ("stop bands, periodic supports (undamped track)",
+             [f"<b>{safe.esc(b.group)} kd={_KD.get(b.kd, safe.esc(b.kd))}</b> "
+              f"{b.lower:.4g}–{b.upper:.4g} Hz{where(b.lower, b.upper)}"
+              for b in sorted(bands.stop_bands, key=lambda b: b.lower)]
+             or ["none between 20 Hz and 5 kHz"]),
+            ("pinned-pinned", [f"<b>{safe.esc(g)}</b> {f:.4g} Hz{where(f)}"
+                               for g, f in sorted(bands.pinned_pinned.items(),
+                                                  key=lambda x: x[1])]
+             or ["none below 5 kHz"])]
+    # one cell per row: its entries wrap within the view's width
+    body = "".join(f"<tr><th>{safe.esc(head)}</th><td>"
+                   + " · ".join(f'<span style="white-space: nowrap">{c}</span>'
+                                for c in cells) + "</td></tr>" for head, cells in rows)
+    return f'<table class="rm-table rm-cuton-table rm-cuton-periodic">{body}</table>'
 
 
 # --- Mobility -----------------------------------------------------------------------------
@@ -288,6 +335,7 @@ def build(name: str, snap: dict):
     texts: dict = {}
     if name == "Dispersion":
         ref = None if rkey is None else _sets(rkey, grid)
+        texts["cuton_info"] = cuton_html(compute.cuton(key), compute_extra.bands(key), grid)
         return bloch_dispersion_plot(compute_extra.bloch(key, grid),
                                      compute_extra.bands(key), ref), texts
     if name == "Mobility":

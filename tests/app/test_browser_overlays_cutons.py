@@ -1,6 +1,7 @@
 """Issue 13 in the browser: a shared link with named overlays opens with them in the
 legends and the difference table (a bad entry left out with a message near the plots),
-and the Mobility view's chosen points download as a CSV."""
+the Mobility view's chosen points download as a CSV, and the Dispersion view on periodic
+track shows the continuous-equivalent cut-ons beside the stop bands."""
 
 import os
 import urllib.parse
@@ -83,3 +84,21 @@ def test_mobility_view_csv_downloads_the_chosen_quantity(server, page):
     assert lines[2].split(",")[:5] == ["frequency_hz", "real_y@contact", "imag_y@contact",
                                        "db_y@contact", "phase_deg_y@contact"]
     assert len(lines) == 3 + dash.state.n
+
+
+def test_periodic_dispersion_shows_continuous_cutons_beside_the_stop_bands(server, page,
+                                                                          artifacts):
+    url, sessions = server
+    open_ready(page, url, "?support.layout=periodic")
+    dash = sessions[-1]
+    settled(dash, "Dispersion")
+    table = page.locator(".rm-cuton-periodic")
+    wait_for(lambda: table.count() and "stop bands" in table.inner_text(), what="table")
+    heads = table.locator("th").all_inner_texts()
+    assert heads[0].startswith("cut-on, continuous equivalent") and \
+        heads[2].startswith("stop bands")
+    assert "kd=π" in table.inner_text()
+    # the table stays inside the view's width (its entries wrap)
+    box, tabs = table.bounding_box(), page.locator(".rm-tabs").first.bounding_box()
+    assert box["x"] + box["width"] <= tabs["x"] + tabs["width"] + 1
+    page.screenshot(path=os.path.join(artifacts, "ux_periodic_cutons.png"))
