@@ -17,6 +17,7 @@ import os
 import threading
 import time
 import weakref
+from collections.abc import Mapping
 from contextlib import ExitStack, contextmanager
 from urllib.parse import urlencode
 
@@ -294,6 +295,36 @@ class _Control:
             self.panel.append(self.error)
 
 
+class _Controls(Mapping):
+    """Every configuration key's :class:`_Control`, built on first use: a session's first
+    page builds only the controls its open cards show (a collapsed card's are built when
+    it is opened), so it costs less to create and to draw."""
+
+    def __init__(self, build):
+        self._build, self._made = build, {}
+
+    def __getitem__(self, name: str) -> _Control:
+        ctl = self._made.get(name)
+        if ctl is None:
+            if name not in KEYS:
+                raise KeyError(name)
+            ctl = self._made[name] = self._build(name)
+        return ctl
+
+    def __contains__(self, name) -> bool:
+        return name in KEYS
+
+    def __iter__(self):
+        return iter(KEYS)
+
+    def __len__(self) -> int:
+        return len(KEYS)
+
+    def built(self) -> list:
+        """(name, control) of the controls built so far."""
+        return list(self._made.items())
+
+
 def parse_measured_csv(data: bytes, name: str = "upload") -> dict:
     """Measured decay CSV -> {direction: (frequency, decay)}; InputError if malformed.
 
@@ -382,16 +413,15 @@ class Dashboard(pn.viewable.Viewer):
                                         description="named tracks (railmodel presets)",
                                         css_classes=["rm-preset"])
         self.preset.param.watch(lambda e: self._load_preset(e.new), "value")
-        self.controls: dict[str, _Control] = {}
+        #: every key's control, built when its card first shows it (or on first access)
+        self.controls = _Controls(self._new_control)
         groups: dict[str, list] = {}
         for name, key in KEYS.items():
-            ctl = _Control(key, st.config.get(name), self._set_key, self._file_for_key)
-            self.controls[name] = ctl
-            groups.setdefault(key.group, []).append(ctl)
-        self._card_controls = groups
+            groups.setdefault(key.group, []).append(name)
+        self._card_keys = groups
         order = sorted(groups, key=lambda g: (_GROUP_ORDER.index(g) if g in _GROUP_ORDER
                                               else len(_GROUP_ORDER), g))
-        self.cards = {g: pn.Card(*[c.panel for c in groups[g]], title=g.capitalize(),
+        self.cards = {g: pn.Card(title=g.capitalize(),
                                  collapsed=g not in
                                  ("rail", "support", "pads"), margin=(2, 0),
                                  sizing_mode="stretch_width")
@@ -420,6 +450,16 @@ class Dashboard(pn.viewable.Viewer):
                                             value=st.per_wave, css_classes=["rm-perwave"])
         self.per_wave.param.watch(lambda e: setattr(self.state, "per_wave", e.new), "value")
         self._update_visibility()
+        self._law_notes()
+
+    def _new_control(self, name: str) -> "_Control":
+        """The control of key ``name``, showing the state's value, visibility and error."""
+        ctl = _Control(KEYS[name], self.state.config.get(name), self._set_key,
+                       self._file_for_key)
+        ctl.panel.visible = name in self.state.visible_keys()
+        if self.state.errors.get(name):
+            ctl.show_error(self.state.errors[name])
+        return ctl
 
     def _error_pane(self):
         return pn.pane.HTML("", css_classes=["rm-error"], visible=False,
@@ -462,12 +502,12 @@ class Dashboard(pn.viewable.Viewer):
         # controls that do not apply leave the page (not only hidden): fewer models
         # in the session's document make every update cheaper
         visible = set(self.state.visible_keys())
-        for name, ctl in self.controls.items():
+        for name, ctl in self.controls.built():
             ctl.panel.visible = name in visible
-        # a collapsed card's controls join the page when it is opened
+        # a collapsed card's controls join the page (and are built) when it is opened
         for g, card in self.cards.items():
-            applicable = [c.panel for c in self._card_controls[g] if c.panel.visible]
-            shown = [] if card.collapsed else applicable
+            applicable = [n for n in self._card_keys[g] if n in visible]
+            shown = [] if card.collapsed else [self.controls[n].panel for n in applicable]
             if [id(o) for o in card.objects] != [id(o) for o in shown]:
                 card.objects = shown
             card.visible = bool(applicable)
@@ -477,7 +517,7 @@ class Dashboard(pn.viewable.Viewer):
         (a preset from a link must not be re-applied over the link's values)."""
         self._syncing = True
         try:
-            for name, ctl in self.controls.items():
+            for name, ctl in self.controls.built():
                 if name in self.state.config and ctl.get() != self.state.config[name]:
                     ctl.set(self.state.config[name])
             if self.preset.value != self.state.preset:
@@ -492,7 +532,7 @@ class Dashboard(pn.viewable.Viewer):
 
     def _on_errors(self, *_events) -> None:
         errs = self.state.errors
-        for name, ctl in self.controls.items():
+        for name, ctl in self.controls.built():
             ctl.show_error(errs.get(name))
         for pane, fields in ((self.freq_error, ("frequency",)), (self.typed_error, ("typed",)),
                              (self.load_error, ("load", "preset")),
@@ -575,11 +615,17 @@ class Dashboard(pn.viewable.Viewer):
             dynamic=False, css_classes=["rm-tabs"], sizing_mode="stretch_width")
         from .tools import TOOLS  # tool tabs after the views: each a Viewer of the state
 
+        # the tool tabs and Help join the page when first shown (a session's first page
+        # carries only what it shows: fewer models to build, send and draw)
         self.tools = {}
+        self._unshown: dict = {}
         for title, tool in TOOLS:
             self.tools[title] = tool(self.state)
-            self.tabs.append((title, self.tools[title]))
-        self.tabs.append(("Help", help_pane()))
+            self._unshown[title] = (pn.Column(sizing_mode="stretch_width", margin=0),
+                                    partial(lambda t: t, self.tools[title]))
+        self._unshown["Help"] = (pn.Column(sizing_mode="stretch_width", margin=0), help_pane)
+        for title, (holder, _) in self._unshown.items():
+            self.tabs.append((title, holder))
         self.tabs.param.watch(self._tab_changed, "active")
         self.status = pn.pane.HTML(safe.para("Computing the thesis-soft track…"),
                                    css_classes=["rm-status"])
@@ -616,6 +662,9 @@ class Dashboard(pn.viewable.Viewer):
         # every tab stays on the page (Tabs(dynamic=False)): a tab shown again keeps its
         # drawn figures and gets new data in place if it went stale while hidden
         name = self.active_view
+        if name in self._unshown:  # first shown: its content joins the page
+            holder, content = self._unshown.pop(name)
+            holder.objects = [content()]
         if name in VIEW_NAMES and name not in self._stale and self._pending is None:
             c = self.state.config
             self.status.object = safe.para(
@@ -642,7 +691,23 @@ class Dashboard(pn.viewable.Viewer):
         self._sync_controls()
         self.diff_table.object = self._diff_html()
         self._curvature_note()
+        self._law_notes()
         self._changed()
+
+    #: (key, law key, its value without effect, the note)
+    _LAW_NOTES = (
+        ("pad.temperature", "pad.frequency_law", "constant",
+         "no effect on a constant pad: a pad.frequency_law (zener or a table) is the master "
+         "curve the temperature shifts"),
+        ("pad.preload", "pad.preload_law", "none",
+         "no effect with pad.preload_law = none (pad.ky is the stiffness at any preload)"))
+
+    def _law_notes(self) -> None:
+        """Under the pad temperature and preload: when their law makes them inert."""
+        built = dict(self.controls.built())
+        for name, law, inert, text in self._LAW_NOTES:
+            if name in built:
+                built[name].show_note(text if self.state.config.get(law) == inert else "")
 
     def _curvature_note(self) -> None:
         """Under the curvature control: whether the radius has a visible effect (the
@@ -1247,7 +1312,7 @@ class Dashboard(pn.viewable.Viewer):
         loc.search = "?" + urlencode(self.state.query())
 
     def start(self) -> None:
-        """Apply the URL query (if any) and draw the first view (after first paint)."""
+        """Apply the URL query (if any) and start the first view (computed off the loop)."""
         args = pn.state.session_args or {}
         query = {k: v[0].decode() for k, v in args.items() if v}
         if query:
@@ -1315,10 +1380,11 @@ def create_app():
         doc.on_session_destroyed(release)
     dash = Dashboard()
     page = layout.page(dash)
-    if pn.state.curdoc is not None:
-        pn.state.onload(dash.start)
-    else:
-        dash.start()
+    # the URL query is applied and the first view's compute starts now, not when the
+    # page's socket connects: the browser pulls the document over the socket once its
+    # scripts have loaded, so a view drawn meanwhile arrives with it (one transfer and
+    # one layout instead of two)
+    dash.start()
     page.dashboard = dash
     return page
 

@@ -188,9 +188,13 @@ class AppState(param.Parameterized):
         return self.config.get("support.type", "single")
 
     def visible_keys(self) -> list[str]:
-        """Keys whose ``applies_to`` includes the current support type (or is empty)."""
+        """Keys whose ``applies_to`` includes the current support type (or is empty) and
+        that matter under the other keys' values (``Key.relevant_when``: the Zener
+        constants only for a Zener pad, for instance)."""
         st = self.support_type
-        return [k for k, meta in KEYS.items() if not meta.applies_to or st in meta.applies_to]
+        get = self.config.get
+        return [k for k, meta in KEYS.items()
+                if (not meta.applies_to or st in meta.applies_to) and meta.relevant(get)]
 
     # --- settings, reference -------------------------------------------------------
     def settings(self) -> dict:

@@ -50,7 +50,10 @@ class Key:
     ``display_unit``/``display_scale`` convert SI to what the UI shows
     (shown = SI * display_scale); ``group`` is the sidebar section; ``choices``
     lists allowed strings; ``applies_to`` names the support types the key
-    matters for (empty: all).
+    matters for (empty: all); ``relevant_when`` names the other keys' values the key
+    matters for, ``((other_key, (value, ...)), ...)``, all of them required: a value
+    ``x`` matches equal, ``x*`` a prefix, ``!x`` anything else (the dashboard shows the
+    control only then; the solver reads the key regardless).
     """
 
     name: str
@@ -72,6 +75,12 @@ class Key:
     limits: tuple = ()
     also: tuple = ()
     constraint: str = ""
+    relevant_when: tuple = ()
+
+    def relevant(self, get) -> bool:
+        """Whether the key matters under the values ``get(name)`` gives (``relevant_when``)."""
+        return all(any(_matches(get(other), want) for want in values)
+                   for other, values in self.relevant_when)
 
     def allowed(self) -> str:
         """The allowed values in words (``railmodel keys``, error messages)."""
@@ -104,6 +113,15 @@ class Key:
                                                 "float": f"a number ({self.unit})",
                                                 "float?": f"a number ({self.unit}) or none"
                                                 }[self.kind]) from None
+
+
+def _matches(value, want: str) -> bool:
+    text = "" if value is None else str(value)
+    if want.startswith("!"):
+        return text != want[1:]
+    if want.endswith("*"):
+        return text.startswith(want[:-1])
+    return text == want
 
 
 _PAD = ("single", "bibloc", "monobloc")

@@ -227,6 +227,14 @@ def law_from_config(get) -> PadLaw | None:
     return None if law.constant else law
 
 
+#: when the law keys matter (the dashboard shows their controls only then)
+_ZENER = (("pad.frequency_law", ("zener",)),)
+_SHIFTED = (("pad.frequency_law", ("!constant",)),)
+_WLF = _SHIFTED + (("pad.temperature_law", ("wlf",)),)
+_ARRH = _SHIFTED + (("pad.temperature_law", ("arrhenius",)),)
+_POWER = (("pad.preload_law", ("power:*",)),)
+
+
 def _register():
     from .config import Key, register_key, register_pad_hook
 
@@ -237,23 +245,27 @@ def _register():
              "constant, zener or f:factor,...", choices=FREQUENCY_LAWS,
              source="fractional Zener: Bagley & Torvik 1983, Fenander 1997", **g), "constant"),
         (Key("pad.zener_ratio", "float", "-", "Zener high- to low-frequency stiffness ratio",
-             low=1.0, high=10.0, source="illustrative default", **g), 3.0),
+             low=1.0, high=10.0, source="illustrative default", relevant_when=_ZENER, **g), 3.0),
         (Key("pad.zener_alpha", "float", "-", "Zener fractional order", low=0.05, high=1.0,
-             source="illustrative default", **g), 0.4),
+             source="illustrative default", relevant_when=_ZENER, **g), 0.4),
         (Key("pad.zener_frequency", "float", "Hz", "Zener transition frequency 1/(2 pi tau)",
-             low=10.0, high=1e6, log=True, source="illustrative default", **g), 2000.0),
+             low=10.0, high=1e6, log=True, source="illustrative default",
+             relevant_when=_ZENER, **g), 2000.0),
         (Key("pad.temperature", "float", "degC", "pad temperature", low=-30.0, high=70.0,
              source="time-temperature superposition", **g), 20.0),
         (Key("pad.reference_temperature", "float", "degC", "temperature of the master curve",
-             low=-30.0, high=70.0, source="master curve", **g), 20.0),
+             low=-30.0, high=70.0, source="master curve", relevant_when=_SHIFTED, **g), 20.0),
         (Key("pad.temperature_law", "str", "-", "shift factor: wlf or arrhenius",
-             choices=TEMPERATURE_LAWS, source="Williams, Landel & Ferry 1955", **g), "wlf"),
+             choices=TEMPERATURE_LAWS, source="Williams, Landel & Ferry 1955",
+             relevant_when=_SHIFTED, **g), "wlf"),
         (Key("pad.wlf_c1", "float", "-", "WLF constant C1", low=1.0, high=40.0,
-             source="universal 8.86 (WLF 1955, T_ref = T_g + 50 K)", **g), 8.86),
+             source="universal 8.86 (WLF 1955, T_ref = T_g + 50 K)",
+             relevant_when=_WLF, **g), 8.86),
         (Key("pad.wlf_c2", "float", "K", "WLF constant C2", low=51.0, high=300.0,
-             source="universal 101.6 K (WLF 1955)", **g), 101.6),
+             source="universal 101.6 K (WLF 1955)", relevant_when=_WLF, **g), 101.6),
         (Key("pad.activation_energy", "float", "J/mol", "Arrhenius activation energy",
-             low=1e4, high=1e6, log=True, source="illustrative default", **g), 150e3),
+             low=1e4, high=1e6, log=True, source="illustrative default",
+             relevant_when=_ARRH, **g), 150e3),
         (Key("pad.preload_law", "str", "-", "vertical tangent stiffness vs preload: none, "
              "power:n (F ~ d^n) or deflection_m:load_N,...", choices=("none",),
              source="load-deflection curve", **g), "none"),
@@ -262,7 +274,7 @@ def _register():
              source="two clips of about 10 kN", **g), 20e3),
         (Key("pad.preload_ref", "float", "N per pad", "preload at which pad.ky is the "
              "tangent stiffness (power law)", low=1e3, high=2e5, log=True, display_unit="kN",
-             display_scale=1e-3, source="data-sheet load", **g), 20e3),
+             display_scale=1e-3, source="data-sheet load", relevant_when=_POWER, **g), 20e3),
     ]
     for key, default in keys:
         register_key(key, default=default)

@@ -472,3 +472,57 @@ def test_collapsed_cards_join_the_page_when_opened(dash):
     assert dash.state.config["noise.speed"] > before
     card.collapsed = True
     assert list(card.objects) == []
+
+
+def test_first_page_builds_only_what_it_shows(dash):
+    """A session's first page carries the open cards' controls and the five views, not the
+    collapsed cards' controls, the tool tabs or Help (each joins when first shown): fewer
+    models to build on the server's event loop, to send and to draw (issue 13/16)."""
+    built = {n for n, _ in dash.controls.built()}
+    open_groups = {g for g, c in dash.cards.items() if not c.collapsed}
+    assert built and all(KEYS[n].group in open_groups for n in built)
+    assert "damper.mass" not in built and "noise.speed" not in built
+    titles = dash.tabs._names
+    shown = {}
+    for title in ("Fit", "Study", "Help"):
+        holder = dash.tabs.objects[titles.index(title)]
+        assert list(holder.objects) == []
+        dash.tabs.active = titles.index(title)
+        assert len(holder.objects) == 1
+        shown[title] = holder.objects[0]
+    dash.tabs.active = titles.index("Fit")  # shown again: the same content, not rebuilt
+    assert dash.tabs.objects[titles.index("Fit")].objects == [shown["Fit"]]
+    # a control built late shows the state's value and its error
+    dash.state.set_key("noise.speed", 1e9)
+    ctl = dash.controls["noise.speed"]
+    assert ctl.error.visible and "noise.speed" in ctl.error.object
+    assert ctl.get() == pytest.approx(dash.state.config["noise.speed"])
+
+
+def test_law_constants_show_only_when_their_law_applies(dash):
+    """The Zener constants appear with a Zener pad, the WLF constants with a WLF shift of a
+    frequency-dependent pad, the power-law reference preload with a power law; the
+    temperature and preload sliders stay, with a note while their law makes them inert."""
+    def shown():
+        return {n for n in dash._card_keys["pads"]
+                if dash.controls[n].panel in dash.cards["pads"].objects}
+
+    assert {"pad.zener_ratio", "pad.wlf_c1", "pad.activation_energy",
+            "pad.preload_ref"}.isdisjoint(shown())
+    assert {"pad.temperature", "pad.preload", "pad.frequency_law"} <= shown()
+    assert "no effect" in dash.controls["pad.temperature"].note.object
+    assert "no effect" in dash.controls["pad.preload"].note.object
+    dash._set_key("pad.frequency_law", "zener")
+    s = shown()
+    assert {"pad.zener_ratio", "pad.zener_alpha", "pad.zener_frequency", "pad.wlf_c1",
+            "pad.wlf_c2", "pad.temperature_law"} <= s and "pad.activation_energy" not in s
+    assert not dash.controls["pad.temperature"].note.visible
+    dash._set_key("pad.temperature_law", "arrhenius")
+    s = shown()
+    assert "pad.activation_energy" in s and "pad.wlf_c1" not in s
+    dash.state.set_typed("pad.preload_law=power:1.5")
+    assert "pad.preload_ref" in shown() and not dash.controls["pad.preload"].note.visible
+    # the solver reads the hidden keys regardless: the relevance is the dashboard's only
+    assert KEYS["pad.zener_ratio"].relevant(lambda k: "zener" if k == "pad.frequency_law"
+                                            else None)
+    assert not KEYS["pad.wlf_c1"].relevant({"pad.frequency_law": "constant"}.get)
