@@ -25,14 +25,20 @@ agree (relative ``TUNING_RTOL``) unless the frequency is at its default.
 
 **Layout** (``damper.layout``): ``continuous`` (the masses spread along the rail,
 per metre) or ``per_bay`` on periodic track (``support.layout = periodic``): one
-point absorber per sleeper bay at the support cross-section x = n d (the damper
-point's (y, z) there), of mass m d (d = sleeper spacing; ``damper.mass`` stays the
-mass per metre, so switching layout keeps the added mass) and stiffness k d. It
-enters the Bloch transfer (:mod:`railmodel.periodic.bloch`) as a
-frequency-dependent point stiffness added to the support's, d K_d(w); the free
-waves between supports carry only the continuous dampers. A per-bay absorber
-inside the bay (e.g. at midspan) is not modelled: the periodic solver's bays are
-free rail between the supports.
+point absorber per sleeper bay (at the damper point's (y, z)), of mass m d
+(d = sleeper spacing; ``damper.mass`` stays the mass per metre, so switching
+layout keeps the added mass) and stiffness k d, i.e. the frequency-dependent
+point stiffness d K_d(w). ``damper.bay_position`` says where in the bay:
+``midspan`` (default: rail dampers are clamped to the rail in the crib, halfway
+between the sleepers, x = (n + 1/2) d) or ``support`` (at the support
+cross-section x = n d, added to the support's stiffness). Both keep the track
+mirror-symmetric about every support and every mid-span. In the Bloch transfer
+(:mod:`railmodel.periodic.bloch`) the support absorber is part of the support's
+point scatterer; the mid-span absorber is a point scatterer of its own between
+two half bays of free rail (the bay is [free rail d/2, absorber, free rail d/2]),
+so every consumer of the bay field (forced response, wave shapes, virtual EN
+15461, energy, rolling noise) sees it. The free waves carry only the continuous
+dampers.
 
 Keys (``damper.*``, group ``dampers``, off by default: ``damper.mass = 0``):
 one damper at ``damper.point`` in ``damper.direction`` with up to two tuned
@@ -56,12 +62,15 @@ import numpy as np
 from .beam import UY, UZ, point_map
 from .errors import InputError, check_choice, check_nonnegative, check_range
 
-__all__ = ["TunedMass", "RailDamper", "DIRECTIONS", "LAYOUTS", "MAX_TUNING_HZ",
-           "TUNING_RTOL", "TUNING_RANGE_HZ", "damper_point", "damper_from_config", "tuning_frequency"]
+__all__ = ["TunedMass", "RailDamper", "DIRECTIONS", "LAYOUTS", "BAY_POSITIONS",
+           "MAX_TUNING_HZ", "TUNING_RTOL", "TUNING_RANGE_HZ", "damper_point", "damper_from_config",
+           "tuning_frequency"]
 
 DIRECTIONS = ("vertical", "lateral", "both")
 #: damper.layout: spread along the rail, or one point absorber per bay (periodic track)
 LAYOUTS = ("continuous", "per_bay")
+#: damper.bay_position: where the per-bay absorber sits (mid-span of the crib, or at a support)
+BAY_POSITIONS = ("midspan", "support")
 #: tuning frequencies offered by damper.frequency(_2), Hz (and reached by damper.stiffness)
 TUNING_RANGE_HZ = (100.0, 5000.0)
 #: relative difference allowed between damper.frequency and the one damper.stiffness gives
@@ -101,18 +110,22 @@ class RailDamper:
     """Tuned masses acting at (y, z) of the section in ``direction``, per metre.
 
     ``layout`` ``per_bay``: the same per-metre values lumped into one absorber per
-    bay at the supports (periodic track only; :meth:`foundation` is then the smeared
-    equivalent, times the sleeper spacing the point absorber's stiffness)."""
+    bay (periodic track only; :meth:`foundation` is then the smeared equivalent,
+    times the sleeper spacing the point absorber's stiffness), at ``bay_position``
+    ``midspan`` (x = (n + 1/2) d) or ``support`` (x = n d); continuous dampers
+    ignore ``bay_position``."""
 
     masses: tuple
     direction: str = "vertical"
     y: float = 0.0
     z: float = 0.0
     layout: str = "continuous"
+    bay_position: str = "midspan"
 
     def __post_init__(self):
         check_choice("damper.direction", self.direction, DIRECTIONS)
         check_choice("damper.layout", self.layout, LAYOUTS)
+        check_choice("damper.bay_position", self.bay_position, BAY_POSITIONS)
         if not isinstance(self.masses, tuple) or not all(
                 isinstance(m, TunedMass) for m in self.masses):
             raise InputError("damper.mass", self.masses, "a tuple of TunedMass")
@@ -123,6 +136,11 @@ class RailDamper:
     def per_bay(self) -> bool:
         """True for one point absorber per bay (periodic track), False for continuous."""
         return self.layout == "per_bay"
+
+    @property
+    def at_midspan(self) -> bool:
+        """True for one point absorber per bay at mid-span (between the supports)."""
+        return self.per_bay and self.bay_position == "midspan"
 
     @property
     def active(self) -> bool:
@@ -198,13 +216,15 @@ def damper_from_config(get, section, periodic: bool = False) -> RailDamper | Non
             masses.append(m)
     direction = check_choice("damper.direction", get("damper.direction"), DIRECTIONS)
     layout = check_choice("damper.layout", get("damper.layout"), LAYOUTS)
+    position = check_choice("damper.bay_position", get("damper.bay_position"), BAY_POSITIONS)
     y, z = damper_point(section, get("damper.point"))
     if not masses:  # no damper: its layout does not matter
         return None
     if layout == "per_bay" and not periodic:
         raise InputError("damper.layout", layout, "continuous unless support.layout = periodic "
                          "(one absorber per bay needs the bays)")
-    return RailDamper(masses=tuple(masses), direction=direction, y=y, z=z, layout=layout)
+    return RailDamper(masses=tuple(masses), direction=direction, y=y, z=z, layout=layout,
+                      bay_position=position)
 
 
 def _register():
@@ -235,9 +255,13 @@ def _register():
              "metre, instead of damper.frequency_2 (none: use the frequency)", low=1e5,
              high=2e10, log=True, source="k = m (2 pi f_t)^2", **g), None),
         (Key("damper.layout", "str", "-", "continuous along the rail, or per_bay: one absorber "
-             "per sleeper bay at the supports (support.layout = periodic)", choices=LAYOUTS,
+             "per sleeper bay, at damper.bay_position (support.layout = periodic)", choices=LAYOUTS,
              applies_to=("single", "bibloc", "monobloc"), source="issue 12", **g),
          "continuous"),
+        (Key("damper.bay_position", "str", "-", "where the per_bay absorber sits in the bay: "
+             "midspan (between the sleepers, where rail dampers are clamped) or support (at the "
+             "sleeper cross-section)", choices=BAY_POSITIONS,
+             applies_to=("single", "bibloc", "monobloc"), source="issue 12", **g), "midspan"),
         (Key("damper.direction", "str", "-", "direction the masses move in", choices=DIRECTIONS,
              source="vertical, lateral or both", **g), "both"),
         (Key("damper.point", "str", "-", "where the damper acts: web (centroid height), foot, "

@@ -156,6 +156,9 @@ def _refine_edges(track, model, x_lo, x_hi, nu_lo, nu_hi, target, follow, xtol=E
 
 def _node_ratio(sol, k, c, Tf, row, d):
     """Support-point / mid-span amplitude of Bloch wave c at frequency index k."""
+    if sol.mid is not None:  # the bay holds two pieces: the general field
+        u = Tf[row] @ sol.wave_field([0.0, 0.5 * d])[k][:, :, c]
+        return float(abs(u[0]) / max(abs(u[1]), 1e-300))
     xi, phi = sol.free.xi[k], sol.free.psi[k]
     v = sol.vectors[k][:, c]
     vm = (sol.R[k] * sol.Q[k][None, :]) @ v

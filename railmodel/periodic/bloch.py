@@ -22,9 +22,20 @@ the right) give U_m = W (Phi b+ + S Phi b-), W = (I + G(0) K)^-1, a support
 force -K U_m and outgoing waves tau b+ + rho b- (rightwards) and
 rho b+ + tau b- (leftwards) with tau = I - E K W Phi, rho = -E K W S Phi.
 
-Rail dampers with ``layout = per_bay`` (:mod:`railmodel.dampers`) add their
-point stiffness d K_d(w) at each support to K; continuous ones stay in the
-free rail's waves.
+Rail dampers with ``layout = per_bay`` (:mod:`railmodel.dampers`) at
+``bay_position = support`` add their point stiffness d K_d(w) at each support
+to K; continuous ones stay in the free rail's waves. At ``midspan`` the
+absorber is a point scatterer of its own at x = (m + 1/2) d, built like a
+support with K_m = d K_d(w) (``rho_m``, ``tau_m``): the track is then a chain
+of **pieces** of free rail of length h = d/2 between scatterers alternating
+support, damper, support, ... (one piece per bay without it, h = d). Each
+scatterer type has its own semi-infinite chain reflection (``R`` from a
+support, ``R_m`` from a damper) and transmission into the next piece
+(``N``, ``N_m``); the field in a piece is as in a bay above with h for d.
+Two point springs at one x are one spring of the summed stiffness, so the
+doubling cell becomes the symmetric [damper/2, half bay, support, half bay,
+damper/2] (Redheffer star products of the pieces), whose chain reflection
+starts with half a damper; the other half is starred on in front to give R_m.
 
 **Semi-infinite chain**: the reflection R of the supports m + 1, m + 2, ...
 (a- = R Q a+, Q = diag exp(-i xi d)) is the fixed point
@@ -35,7 +46,8 @@ converges for any damped track; the error after k steps is of order
 |lambda|^(2^(k+1)) of the least decaying Bloch wave.
 
 **Bloch waves**: the positive-going amplitudes of consecutive bays of the
-right-decaying solution are a+_{m+1} = T a+_m with T = N Q,
+right-decaying solution are a+_{m+1} = T a+_m with T = N Q (with a mid-span
+damper T = N Qh N_m Qh, Qh = exp(-i xi d/2)),
 N = (I - rho X)^-1 tau. Its n eigenvalues are the Bloch propagation
 constants lambda = exp(-i k d) with |lambda| < 1 (the other n are 1/lambda by
 symmetry); k = i ln(lambda) / d has Re k folded into [-pi/d, pi/d) and
@@ -59,8 +71,8 @@ from ..track import Track
 from ..waves import WaveSet, solve_waves
 from .support import PeriodicSupport, is_periodic
 
-__all__ = ["BlochSolution", "solve_bloch", "periodic_parts", "bay_damper_stiffness",
-           "cell_cos_kd", "MAX_DOUBLINGS"]
+__all__ = ["BlochSolution", "MidspanScatterer", "solve_bloch", "periodic_parts",
+           "bay_damper_stiffness", "cell_cos_kd", "MAX_DOUBLINGS"]
 
 #: cap on the doubling steps (2^60 supports: converged for any loss factor > 1e-15)
 MAX_DOUBLINGS = 60
@@ -89,10 +101,12 @@ def periodic_parts(track: Track, model: str = "coupled"):
     return free, mt.support, mt
 
 
-def bay_damper_stiffness(mt: Track, omega, *, damped: bool = True):
-    """Point stiffness of the per-bay rail dampers at a support, (n_freq, n, n), N/m:
-    d K_d(w) (:mod:`railmodel.dampers`, layout per_bay), or None without any."""
-    bay = [dm for dm in mt.dampers if getattr(dm, "per_bay", False)]
+def bay_damper_stiffness(mt: Track, omega, *, damped: bool = True, position: str = "support"):
+    """Point stiffness of the per-bay rail dampers at ``position`` (``support`` or
+    ``midspan``) of a bay, (n_freq, n, n), N/m: d K_d(w) (:mod:`railmodel.dampers`,
+    layout per_bay), or None without any there."""
+    bay = [dm for dm in mt.dampers if getattr(dm, "per_bay", False)
+           and getattr(dm, "bay_position", "support") == position]
     if not bay:
         return None
     d = mt.support.sleeper_spacing
@@ -107,18 +121,22 @@ def _star_double(r, t):
     return r + tA[:, :, :n] @ t, tA[:, :, n:]
 
 
-def _reflection(rho, tau, Q):
-    """X = Q R Q of the semi-infinite chain by doubling; also the steps used
-    (more than MAX_DOUBLINGS: not converged).
+def _star(a, b):
+    """Redheffer star product of two two-ports (r_left, t_right, t_left, r_right), (nf, n, n)
+    each: a on the left, b on the right; t_right carries waves rightwards."""
+    ra, ta, ta_, ra_ = a
+    rb, tb, tb_, rb_ = b
+    n = ra.shape[-1]
+    eye = np.eye(n)[None]
+    fwd = np.linalg.solve(eye - ra_ @ rb, ta)  # (I - ra' rb)^-1 ta
+    bwd = np.linalg.solve(eye - rb @ ra_, tb_)  # (I - rb ra')^-1 tb'
+    return ra + ta_ @ rb @ fwd, tb @ fwd, ta_ @ bwd, rb_ + tb @ ra_ @ bwd
 
-    The cell is the symmetric [half bay, support, half bay] (r = Qh rho Qh,
-    t = Qh tau Qh, Qh = Q^(1/2)), whose chain reflection at mid-bay is
-    Qh R Qh; so X = Qh (Qh R Qh) Qh needs no division by a small Qh.
-    Frequencies leave the iteration as soon as their reflection has converged.
-    """
-    Qh = np.sqrt(Q)
-    r_all = Qh[:, :, None] * rho * Qh[:, None, :]
-    t = Qh[:, :, None] * tau * Qh[:, None, :]
+
+def _double_chain(r_all, t):
+    """Chain reflection of identical mirror-symmetric cells (r, t) by doubling; also the
+    steps used (more than MAX_DOUBLINGS: not converged). Frequencies leave the iteration
+    as soon as their reflection has converged."""
     live = np.arange(r_all.shape[0])
     r = r_all
     steps = 0
@@ -130,7 +148,33 @@ def _reflection(rho, tau, Q):
         r_all[live] = n_r
         keep = change > _TOL * scale
         live, r, t = live[keep], n_r[keep], t[keep]
+    return r_all, steps
+
+
+def _reflection(rho, tau, Q):
+    """X = Q R Q of the semi-infinite chain by doubling; also the steps used
+    (more than MAX_DOUBLINGS: not converged).
+
+    The cell is the symmetric [half bay, support, half bay] (r = Qh rho Qh,
+    t = Qh tau Qh, Qh = Q^(1/2)), whose chain reflection at mid-bay is
+    Qh R Qh; so X = Qh (Qh R Qh) Qh needs no division by a small Qh.
+    """
+    Qh = np.sqrt(Q)
+    r_all = Qh[:, :, None] * rho * Qh[:, None, :]
+    t = Qh[:, :, None] * tau * Qh[:, None, :]
+    r_all, steps = _double_chain(r_all, t)
     return Qh[:, :, None] * r_all * Qh[:, None, :], steps
+
+
+def _midspan_cell(rho, tau, Qh, half):
+    """Symmetric cell [damper/2, half bay, support, half bay, damper/2] as (r, t): the
+    support's (rho, tau) between the half bays Qh (the true exp(-i xi d/2)) and the
+    half damper's scattering ``half`` = (rho_h, tau_h) at both ends."""
+    core = (Qh[:, :, None] * rho * Qh[:, None, :], Qh[:, :, None] * tau * Qh[:, None, :])
+    core = (core[0], core[1], core[1], core[0])
+    h = (half[0], half[1], half[1], half[0])
+    r, t, _, _ = _star(_star(h, core), h)
+    return r, t
 
 
 @dataclass(frozen=True)
@@ -146,6 +190,10 @@ class BlochSolution:
     positive-going free-wave amplitudes at the start of a bay (columns),
     ordered like ``labels`` (the free-wave labels); ``K`` (nf, n, n) the
     stiffness of one support at the centroid (N/m, per support).
+
+    ``mid``: the mid-span dampers' scatterer (:class:`MidspanScatterer`) or None;
+    with it a bay holds two pieces of free rail (``pieces`` = 2, ``piece_length``
+    d/2) and ``R``, ``N`` are those of the chain from a support.
     """
 
     frequency: np.ndarray
@@ -162,6 +210,42 @@ class BlochSolution:
     vectors: np.ndarray = field(repr=False)
     doublings: int = 0
     track: Track = field(repr=False, compare=False, default=None)
+    mid: "MidspanScatterer" = field(repr=False, compare=False, default=None)
+
+    @property
+    def pieces(self) -> int:
+        """Pieces of free rail per bay: 1, or 2 with a mid-span damper."""
+        return 1 if self.mid is None else 2
+
+    @property
+    def piece_length(self) -> float:
+        return self.spacing / self.pieces
+
+    @property
+    def Qp(self) -> np.ndarray:
+        """Free-wave propagation over one piece, (nf, n)."""
+        return self.Q if self.mid is None else self.mid.Qh
+
+    def reflection(self, j: int) -> np.ndarray:
+        """Reflection of the semi-infinite chain from the scatterer at x = j h onwards."""
+        return self.R if j % self.pieces == 0 else self.mid.R
+
+    def transmission(self, j: int) -> np.ndarray:
+        """Waves leaving the scatterer at x = j h into the next piece per wave arriving."""
+        return self.N if j % self.pieces == 0 else self.mid.N
+
+    def piece_maps(self):
+        """[(right_j, left_j)] per piece j of a bay and the bay map T, (nf, n, n) each:
+        a piece's positive-going (at its start) and negative-going (at its end) amplitudes
+        per positive-going amplitude a+ leaving the bay's first support, right-decaying."""
+        Qp = self.Qp
+        n = Qp.shape[1]
+        right = np.broadcast_to(np.eye(n, dtype=complex), self.R.shape)
+        out = []
+        for j in range(self.pieces):
+            out.append((right, (self.reflection(j + 1) * Qp[:, None, :]) @ right))
+            right = (self.transmission(j + 1) * Qp[:, None, :]) @ right
+        return out, right
 
     @property
     def labels(self) -> tuple[str, ...]:
@@ -181,7 +265,14 @@ class BlochSolution:
 
     @property
     def T(self) -> np.ndarray:
-        return self.N * self.Q[:, None, :]
+        if self.mid is None:
+            return self.N * self.Q[:, None, :]
+        return self.piece_maps()[1]
+
+    def _arrival(self) -> np.ndarray:
+        """Positive-going waves arriving at the bay's end support per a+ at its start."""
+        Qh = self.mid.Qh
+        return Qh[:, :, None] * self.mid.N * Qh[:, None, :]
 
     @property
     def wavenumber(self) -> np.ndarray:
@@ -214,24 +305,59 @@ class BlochSolution:
 
     def minus_amplitudes(self, a_plus: np.ndarray) -> np.ndarray:
         """Negative-going amplitudes R Q a+ of a bay with positive-going a+ ((nf, n, ...))."""
-        RQ = self.R * self.Q[:, None, :]
+        RQ = self.R * self.Q[:, None, :] if self.mid is None else self.R @ self._arrival()
         return np.einsum("fij,fj...->fi...", RQ, a_plus)
 
-    def bay_field(self, a_plus: np.ndarray, a_minus: np.ndarray, s) -> np.ndarray:
-        """Centroid DOFs (nf, n_dof, n_s, ...) at local positions s (m) of a bay."""
-        s = np.atleast_1d(np.asarray(s, dtype=float))
+    def _piece_field(self, right, left, s, length):
         xi = self.free.xi
         ep = np.exp(-1j * xi[:, None, :] * s[None, :, None])  # (nf, ns, n)
-        em = np.exp(-1j * xi[:, None, :] * (self.spacing - s)[None, :, None])
+        em = np.exp(-1j * xi[:, None, :] * (length - s)[None, :, None])
         phi = self.free.psi
         sphi = self.signature[None, :, None] * phi
-        return (np.einsum("fdw,fsw,fw...->fds...", phi, ep, a_plus)
-                + np.einsum("fdw,fsw,fw...->fds...", sphi, em, a_minus))
+        return (np.einsum("fdw,fsw,fw...->fds...", phi, ep, right)
+                + np.einsum("fdw,fsw,fw...->fds...", sphi, em, left))
+
+    def bay_field(self, a_plus: np.ndarray, a_minus: np.ndarray, s) -> np.ndarray:
+        """Centroid DOFs (nf, n_dof, n_s, ...) at local positions s (m) of a bay whose
+        supports send a_plus (from x = 0, rightwards) and a_minus (from x = d) into it;
+        with a mid-span damper the waves leaving it follow from its scattering."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        if self.mid is None:
+            return self._piece_field(a_plus, a_minus, s, self.spacing)
+        h = self.piece_length
+        Qh = self.mid.Qh
+        mv = "fij,fj...->fi..."
+        qa = Qh.reshape(Qh.shape + (1,) * (a_plus.ndim - 2)) * a_plus
+        qb = Qh.reshape(Qh.shape + (1,) * (a_minus.ndim - 2)) * a_minus
+        c_plus = np.einsum(mv, self.mid.tau, qa) + np.einsum(mv, self.mid.rho, qb)
+        c_minus = np.einsum(mv, self.mid.rho, qa) + np.einsum(mv, self.mid.tau, qb)
+        left = self._piece_field(a_plus, c_minus, s, h)
+        right = self._piece_field(c_plus, a_minus, s - h, h)
+        shape = (1, 1, s.size) + (1,) * (left.ndim - 3)
+        return np.where((s <= h).reshape(shape), left, right)
 
     def wave_field(self, s) -> np.ndarray:
         """Bloch waves' centroid DOFs at local positions s of bay 0, (nf, n_dof, n_s, n_wave)."""
         v = self.vectors
         return self.bay_field(v, self.minus_amplitudes(v), s)
+
+
+@dataclass(frozen=True)
+class MidspanScatterer:
+    """Mid-span dampers of a bay as a point scatterer (frequency-first, (nf, n, n)).
+
+    ``K`` = d K_d(w) at the centroid (N/m, per bay), ``rho``/``tau`` its
+    scattering, ``R`` the reflection of the semi-infinite chain from a damper
+    onwards, ``N`` its transmission into the next half bay, ``Qh`` (nf, n)
+    = exp(-i xi d/2) the free-wave propagation over a half bay.
+    """
+
+    K: np.ndarray = field(repr=False)
+    rho: np.ndarray = field(repr=False)
+    tau: np.ndarray = field(repr=False)
+    R: np.ndarray = field(repr=False)
+    N: np.ndarray = field(repr=False)
+    Qh: np.ndarray = field(repr=False)
 
 
 def _support_scattering(free: WaveSet, K: np.ndarray):
@@ -310,15 +436,32 @@ def _scattering(track, f, model, damped, rail_loss_factor):
         K = K + Kd
     E, tau, rho = _support_scattering(free, K)
     Q = np.exp(-1j * free.xi * support.sleeper_spacing)
-    return free, free_track, support, mt, K, E, tau, rho, Q
+    Km = bay_damper_stiffness(mt, omega, damped=damped, position="midspan")
+    mid = None
+    if Km is not None:  # one absorber per bay at mid-span: a point scatterer of its own
+        _, tau_m, rho_m = _support_scattering(free, Km)
+        _, tau_h, rho_h = _support_scattering(free, 0.5 * Km)  # half of it, for the cell
+        mid = (Km, rho_m, tau_m, rho_h, tau_h, np.exp(-0.5j * free.xi * support.sleeper_spacing))
+    return free, free_track, support, mt, K, E, tau, rho, Q, mid
+
+
+def _cell(tau, rho, Q, mid):
+    """The period's symmetric cell (r, t): [half bay, support, half bay], or with a
+    mid-span damper [damper/2, half bay, support, half bay, damper/2]."""
+    if mid is None:
+        Qh = np.sqrt(Q)
+        return Qh[:, :, None] * rho * Qh[:, None, :], Qh[:, :, None] * tau * Qh[:, None, :]
+    _, _, _, rho_h, tau_h, Qh = mid
+    return _midspan_cell(rho, tau, Qh, (rho_h, tau_h))
 
 
 def cell_cos_kd(track, frequency, model: str = "coupled", *, damped: bool = True,
                 rail_loss_factor: float | None = None, shift=1.0) -> np.ndarray:
     """cos(k d) of the Bloch waves (nf, n), unordered, without the semi-infinite chain.
 
-    The symmetric cell [half bay, support, half bay] (r = Qh rho Qh, t = Qh tau Qh)
-    maps the waves a (rightwards) and b (leftwards) at one mid-bay plane to the next;
+    The symmetric cell [half bay, support, half bay] (r = Qh rho Qh, t = Qh tau Qh;
+    with a mid-span damper [damper/2, half bay, support, half bay, damper/2]) maps
+    the waves a (rightwards) and b (leftwards) at one mid-bay plane to the next;
     a Bloch wave a' = lam a, b' = lam b solves the pencil A v = lam B v,
 
         A = [[t, 0], [r, -I]],   B = [[I, -r], [0, -t]],
@@ -331,10 +474,8 @@ def cell_cos_kd(track, frequency, model: str = "coupled", *, damped: bool = True
     infinity. The n of modulus <= 1 give cos(k d) = (lam + 1/lam) / 2.
     """
     f = np.atleast_1d(np.asarray(frequency, dtype=float))
-    *_, tau, rho, Q = _scattering(track, f, model, damped, rail_loss_factor)
-    Qh = np.sqrt(Q)
-    r = Qh[:, :, None] * rho * Qh[:, None, :]
-    t = Qh[:, :, None] * tau * Qh[:, None, :]
+    *_, tau, rho, Q, mid = _scattering(track, f, model, damped, rail_loss_factor)
+    r, t = _cell(tau, rho, Q, mid)
     nf, n = Q.shape
     eye = np.broadcast_to(np.eye(n), (nf, n, n))
     A = np.zeros((nf, 2 * n, 2 * n), dtype=complex)
@@ -353,9 +494,17 @@ def cell_cos_kd(track, frequency, model: str = "coupled", *, damped: bool = True
 
 
 def _solve(track, f, model, damped, rail_loss_factor):
-    free, free_track, support, mt, K, E, tau, rho, Q = _scattering(track, f, model, damped,
-                                                                   rail_loss_factor)
-    X, steps = _reflection(rho, tau, Q)
+    free, free_track, support, mt, K, E, tau, rho, Q, mid = _scattering(
+        track, f, model, damped, rail_loss_factor)
+    if mid is None:
+        X, steps = _reflection(rho, tau, Q)
+    else:
+        Km, rho_m, tau_m, rho_h, tau_h, Qh = mid
+        r, t = _midspan_cell(rho, tau, Qh, (rho_h, tau_h))
+        Rc, steps = _double_chain(r, t)  # the chain from half a damper onwards
+        eye = np.eye(Q.shape[1])[None]
+        R_m = rho_h + tau_h @ Rc @ np.linalg.solve(eye - rho_h @ Rc, tau_h)  # + the other half
+        X = Qh[:, :, None] * R_m * Qh[:, None, :]
     if steps > MAX_DOUBLINGS:
         raise InputError("rail.loss_factor", free_track.rail_loss_factor,
                          "> 0, or damped supports: the response of an undamped infinite "
@@ -363,11 +512,19 @@ def _solve(track, f, model, damped, rail_loss_factor):
     eye = np.eye(Q.shape[1])[None]
     N = np.linalg.solve(eye - rho @ X, tau)
     R = rho + tau @ X @ N  # the fixed point R = rho + tau X (I - rho X)^-1 tau
-    lam, V = np.linalg.eig(N * Q[:, None, :])
-    minus = np.einsum("fij,fjb->fib", R * Q[:, None, :], V)
+    if mid is None:
+        scat, T, RA = None, N * Q[:, None, :], R * Q[:, None, :]
+    else:
+        Xm = Qh[:, :, None] * R * Qh[:, None, :]  # from a damper: the chain beyond the support
+        N_m = np.linalg.solve(eye - rho_m @ Xm, tau_m)
+        scat = MidspanScatterer(K=Km, rho=rho_m, tau=tau_m, R=R_m, N=N_m, Qh=Qh)
+        A = Qh[:, :, None] * N_m * Qh[:, None, :]  # a+ at a bay's start -> arriving at its end
+        T, RA = N @ A, R @ A
+    lam, V = np.linalg.eig(T)
+    minus = np.einsum("fij,fjb->fib", RA, V)
     order = _assign_labels(free, V, minus)
     lam = np.take_along_axis(lam, order, axis=1)
     V = np.take_along_axis(V, order[:, None, :], axis=2)
     return BlochSolution(frequency=free.frequency, spacing=support.sleeper_spacing, free=free,
                          K=K, E=E, Q=Q, tau=tau, rho=rho, R=R, N=N, lam=lam, vectors=V,
-                         doublings=steps, track=mt)
+                         doublings=steps, track=mt, mid=scat)

@@ -13,7 +13,10 @@ m = 1, 2, ... by doubling the Stein sum X = sum_j T^j Y (T^j)^H (mirror
 image for m <= -1). ``mean_square_velocity`` is omega^2 times its trace: the
 rail's velocity squared integrated along the rail, m^3/s^2 per N^2 (divide
 by a length for a mean per metre); ``bay_average`` averages any such result
-over the load's position in the bay (a rolling contact).
+over the load's position in the bay (a rolling contact). With mid-span
+dampers a bay is two pieces of free rail (:mod:`railmodel.periodic.bloch`):
+the closed form is summed over both, and bay 0's quadrature is split at the
+damper too.
 """
 
 from __future__ import annotations
@@ -60,10 +63,25 @@ def _stein(T, Y):
 def _first_bays(sol, loads, load_at):
     """Outgoing amplitudes of bay 1 and of bay -1 (mirrored) per unit load."""
     out = []
+    P = sol.pieces
     for p in loads:
-        _, _, p_d, n_0, _, _ = _launch(sol, p.vector(sol.dofs), load_at)
-        out.append((np.einsum("fij,fj->fi", sol.N, p_d), np.einsum("fij,fj->fi", sol.N, n_0)))
+        j0, _, _, p_d, n_0, _, _ = _launch(sol, p.vector(sol.dofs), load_at)
+        right = np.einsum("fij,fj->fi", sol.transmission(j0 + 1), p_d)
+        left = np.einsum("fij,fj->fi", sol.transmission(j0), n_0)
+        # out of bay 0: the leads leaving the support at d rightwards and at 0 leftwards
+        right = _through(sol, right, j0 + 1, 1, P - 1 - j0)
+        left = _through(sol, left, j0 - 1, -1, j0)
+        out.append((right, left))
     return out
+
+
+def _through(sol, lead, j, side, count):
+    """The lead after crossing ``count`` pieces from piece j outwards (:func:`railmodel.periodic.response.walk`)."""
+    for _ in range(count):
+        nxt = j + 1 if side == 1 else j  # the scatterer the lead runs into
+        lead = np.einsum("fij,fj->fi", sol.transmission(nxt) * sol.Qp[:, None, :], lead)
+        j += side
+    return lead
 
 
 def _bay_sums(sol, first):
@@ -79,8 +97,9 @@ def support_gram(sol: BlochSolution, loads, load_at: float) -> np.ndarray:
     """(nf, k, k, n, n): sum over all supports of U(x_m)_k U(x_m)_l^H (centroid DOFs)."""
     sig = sol.signature
     phi = sol.free.psi
-    RQ = sol.R * sol.Q[:, None, :]
-    D = phi + (sig[None, :, None] * phi) @ (sol.Q[:, :, None] * RQ)  # U at a bay's start
+    Qp = sol.Qp
+    RQ = sol.reflection(1) * Qp[:, None, :]
+    D = phi + (sig[None, :, None] * phi) @ (Qp[:, :, None] * RQ)  # U at a bay's start
     right, left = _bay_sums(sol, _first_bays(sol, loads, load_at))
     Ds = sig[None, :, None] * D
     return (np.einsum("fai,fklij,fbj->fklab", D, right, np.conj(D))
@@ -96,20 +115,23 @@ def rail_gram(sol: BlochSolution, loads, load_at: float, rows=RADIATING_ROWS) ->
     phi = sol.free.psi
     B = np.concatenate([np.einsum("rd,fdw->frw", C, phi),
                         np.einsum("rd,fdw->frw", C * sig, phi)], axis=2)  # (nf, r, 2n)
-    RQ = sol.R * sol.Q[:, None, :]
-    n = RQ.shape[1]
+    n = sol.R.shape[1]
     first = _first_bays(sol, loads, load_at)
-    G = _gamma(sol.free.xi, d)
-    Pm = np.concatenate([np.broadcast_to(np.eye(n), RQ.shape), RQ], axis=1)  # (nf, 2n, n)
+    G = _gamma(sol.free.xi, sol.piece_length)
+    maps, _ = sol.piece_maps()
+    Pms = [np.concatenate([right, left], axis=1) for right, left in maps]  # (nf, 2n, n)
     out = 0
     for side, X in enumerate(_bay_sums(sol, first)):
-        Z = np.einsum("fai,fklij,fbj->fklab", Pm, X, np.conj(Pm))
         # bays m <= -1 are mirror images: shapes S Phi and Phi swap places
         Bs = B if side == 0 else np.concatenate([B[:, :, n:], B[:, :, :n]], axis=2)
-        out = out + np.einsum("fra,fklab,fsb->fklrs", Bs, G[:, None, None] * Z, np.conj(Bs))
-    # bay 0 by quadrature
+        for Pm in Pms:  # each piece of free rail of a bay
+            Z = np.einsum("fai,fklij,fbj->fklab", Pm, X, np.conj(Pm))
+            out = out + np.einsum("fra,fklab,fsb->fklrs", Bs, G[:, None, None] * Z,
+                                  np.conj(Bs))
+    # bay 0 by quadrature, split at the load and at the scatterers inside the bay
     t, w = np.polynomial.legendre.leggauss(_GL)
-    segs = [(0.0, load_at), (load_at, d)]
+    cuts = sorted({0.0, load_at, d, *(k * sol.piece_length for k in range(1, sol.pieces))})
+    segs = list(zip(cuts[:-1], cuts[1:]))
     xs, ws = [], []
     for a, b in segs:
         if b > a:

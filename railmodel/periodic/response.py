@@ -15,6 +15,12 @@ bays m <= -1 are the mirror image. No truncation and no integral over the
 Bloch wavenumber are needed: the result is the exact response of the
 infinite periodic track (the Bloch-wavenumber integral of the lattice
 Green's matrix evaluated in closed form).
+
+With mid-span dampers (:mod:`railmodel.periodic.bloch`) the same holds piece
+by piece: the load sits in one half bay between a support and a damper, the
+two chains seen from it have their own reflections (R from a support, R_m
+from a damper), and the waves walk outwards half bay by half bay through the
+scatterers' transmissions N, N_m.
 """
 
 from __future__ import annotations
@@ -27,7 +33,7 @@ from ..errors import InputError
 from ..response import Point
 from .bloch import BlochSolution
 
-__all__ = ["PeriodicResponse", "periodic_receptance", "load_position", "LOAD_POSITIONS"]
+__all__ = ["PeriodicResponse", "periodic_receptance", "load_position", "LOAD_POSITIONS", "walk"]
 
 LOAD_POSITIONS = ("midspan", "sleeper")
 
@@ -84,29 +90,48 @@ class PeriodicResponse:
 
 
 def _launch(sol: BlochSolution, F: np.ndarray, x0: float):
-    """Amplitudes (a+, a-) of bay 0 and the waves arriving at x = d and x = 0."""
-    d = sol.spacing
+    """The load's piece j0 and its amplitudes: (j0, a+, a-, waves arriving at its right
+    end, waves arriving at its left end, E F, E S F); a+ leaves the scatterer at j0 h
+    rightwards, a- the one at (j0 + 1) h leftwards (h = piece length)."""
+    h = sol.piece_length
+    j0 = min(int(x0 // h), sol.pieces - 1)
     xi = sol.free.xi
     sig = sol.signature
     EF = np.einsum("fwd,d->fw", sol.E, F)
     ESF = np.einsum("fwd,d->fw", sol.E, sig * F)
-    e0 = np.exp(-1j * xi * x0) * ESF
-    ed = np.exp(-1j * xi * (d - x0)) * EF
+    e0 = np.exp(-1j * xi * (x0 - j0 * h)) * ESF
+    ed = np.exp(-1j * xi * ((j0 + 1) * h - x0)) * EF
     nf, n = xi.shape
-    RQ = sol.R * sol.Q[:, None, :]
+    Qp = sol.Qp
+    RL, RR = sol.reflection(j0), sol.reflection(j0 + 1)
     big = np.zeros((nf, 2 * n, 2 * n), dtype=complex)
     eye = np.eye(n)
     big[:, :n, :n] = eye
     big[:, n:, n:] = eye
-    big[:, :n, n:] = -RQ
-    big[:, n:, :n] = -RQ
-    rhs = np.concatenate([np.einsum("fij,fj->fi", sol.R, e0),
-                          np.einsum("fij,fj->fi", sol.R, ed)], axis=1)
+    big[:, :n, n:] = -RL * Qp[:, None, :]
+    big[:, n:, :n] = -RR * Qp[:, None, :]
+    rhs = np.concatenate([np.einsum("fij,fj->fi", RL, e0),
+                          np.einsum("fij,fj->fi", RR, ed)], axis=1)
     a = np.linalg.solve(big, rhs[:, :, None])[:, :, 0]
     ap, am = a[:, :n], a[:, n:]
-    p_d = sol.Q * ap + ed
-    n_0 = sol.Q * am + e0
-    return ap, am, p_d, n_0, EF, ESF
+    p_d = Qp * ap + ed
+    n_0 = Qp * am + e0
+    return j0, ap, am, p_d, n_0, EF, ESF
+
+
+def walk(sol: BlochSolution, lead: np.ndarray, j: int, side: int, count: int):
+    """Amplitudes of ``count`` pieces outwards from the load, (piece, outgoing, returning).
+
+    ``lead`` leaves a scatterer outwards into piece j (rightwards for ``side`` = 1, at
+    the piece's start; leftwards for -1, at its end); the returning waves are the far
+    chain's reflection of it. ``lead`` may carry trailing axes."""
+    Qp = sol.Qp
+    mv = "fij,fj...->fi..."
+    for _ in range(count):
+        nxt = j + 1 if side == 1 else j  # the scatterer the lead runs into
+        yield j, lead, np.einsum(mv, sol.reflection(nxt) * Qp[:, None, :], lead)
+        lead = np.einsum(mv, sol.transmission(nxt) * Qp[:, None, :], lead)
+        j += side
 
 
 def periodic_receptance(sol: BlochSolution, force: Point, response: Point | None = None,
@@ -127,49 +152,42 @@ def periodic_receptance(sol: BlochSolution, force: Point, response: Point | None
     F = force.vector(dofs)
     r = response.vector(dofs)
     sig = sol.signature
-    ap, am, p_d, n_0, EF, ESF = _launch(sol, F, x0)
+    j0, ap, am, p_d, n_0, EF, ESF = _launch(sol, F, x0)
     xi = sol.free.xi
+    h = sol.piece_length
     rphi = np.einsum("d,fdw->fw", r, sol.free.psi)
     rsphi = np.einsum("d,fdw->fw", r * sig, sol.free.psi)
-    RQ = sol.R * sol.Q[:, None, :]
-    T = sol.T
     out = np.empty((xi.shape[0], x.size), dtype=complex)
-    bay = np.floor(x / d).astype(int)
-    s_all = x - bay * d
+    piece = np.floor(x / h).astype(int)
+    s_all = x - piece * h
 
     def field(a_p, a_m, s):
         ep = np.exp(-1j * xi[:, None, :] * s[None, :, None])
-        em = np.exp(-1j * xi[:, None, :] * (d - s)[None, :, None])
+        em = np.exp(-1j * xi[:, None, :] * (h - s)[None, :, None])
         return (np.einsum("fw,fsw,fw->fs", rphi, ep, a_p)
                 + np.einsum("fw,fsw,fw->fs", rsphi, em, a_m))
 
-    sel = bay == 0
+    sel = piece == j0
     if sel.any():
         s = s_all[sel]
         v = field(ap, am, s)
-        right = s >= x0
+        right = s >= x0 - j0 * h
         if right.any():
-            e = np.exp(-1j * xi[:, None, :] * (s[right] - x0)[None, :, None])
+            e = np.exp(-1j * xi[:, None, :] * (x[sel][right] - x0)[None, :, None])
             v[:, right] += np.einsum("fw,fsw,fw->fs", rphi, e, EF)
         if (~right).any():
-            e = np.exp(-1j * xi[:, None, :] * (x0 - s[~right])[None, :, None])
+            e = np.exp(-1j * xi[:, None, :] * (x0 - x[sel][~right])[None, :, None])
             v[:, ~right] += np.einsum("fw,fsw,fw->fs", rsphi, e, ESF)
         out[:, sel] = v
-    for side, start in ((1, p_d), (-1, n_0)):
-        wanted = bay * side >= 1
-        if not wanted.any():
+    for side, start, first in ((1, p_d, j0 + 1), (-1, n_0, j0 - 1)):
+        beyond = (piece - j0) * side
+        if not (beyond >= 1).any():
             continue
-        top = int(np.max(bay[wanted] * side))
-        lead = np.einsum("fij,fj->fi", sol.N, start)  # leaving the first support outwards
-        for m in range(1, top + 1):
-            here = bay * side == m
+        lead = np.einsum("fij,fj->fi", sol.transmission(j0 + (side == 1)), start)
+        for j, go, back in walk(sol, lead, first, side, int(beyond.max())):
+            here = piece == j
             if here.any():
-                other = np.einsum("fij,fj->fi", RQ, lead)
                 s = s_all[here]
-                if side == 1:
-                    out[:, here] = field(lead, other, s)
-                else:
-                    out[:, here] = field(other, lead, s)
-            lead = np.einsum("fij,fj->fi", T, lead)
+                out[:, here] = field(go, back, s) if side == 1 else field(back, go, s)
     return PeriodicResponse(frequency=sol.frequency, load_position=x0, positions=x, total=out,
                             force=force, response=response)
