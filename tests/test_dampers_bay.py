@@ -35,7 +35,9 @@ F = np.geomspace(100.0, 5000.0, 40)
 DESIGN = {"damper.mass": 4.0, "damper.frequency": 1000.0, "damper.loss_factor": 0.35,
           "damper.direction": "both", "damper.point": "web"}
 PERIODIC = {"support.layout": "periodic"}
-BAY = {**PERIODIC, **DESIGN, "damper.layout": "per_bay"}
+#: these tests are about the absorber at the support cross-section (damper.bay_position's
+#: default is midspan: tests/test_dampers_midspan.py)
+BAY = {**PERIODIC, **DESIGN, "damper.layout": "per_bay", "damper.bay_position": "support"}
 
 
 def _track(sets):
@@ -49,7 +51,7 @@ def test_zero_mass_per_bay_damper_gives_todays_periodic_results_exactly():
     # without a damper its layout does not matter, on continuous track too
     assert _track({**DESIGN, "damper.mass": 0.0, "damper.layout": "per_bay"}) == _track({})
     zero = plain.with_(dampers=(RailDamper((TunedMass(0.0, 1000.0, 0.35),), "both",
-                                           layout="per_bay"),))
+                                           layout="per_bay", bay_position="support"),))
     a, b = solve_bloch(plain, F), solve_bloch(zero, F)
     assert np.array_equal(a.K, b.K) and np.array_equal(a.lam, b.lam)
     p = parse_point(plain.section, "y@pos1")
@@ -97,7 +99,8 @@ def test_many_small_dampers_per_bay_tend_to_the_continuous_damper():
         pad = replace(sup.pad, kx=sup.pad.kx / n, ky=sup.pad.ky / n, kz=sup.pad.kz / n)
         fine = PeriodicSupport(replace(sup, pad=pad, sleeper_spacing=sup.sleeper_spacing / n))
         x = [0.0, 0.3, 1.2, 3.0]
-        lumped = base.with_(support=fine, dampers=(replace(dm, layout="per_bay"),))
+        lumped = base.with_(support=fine, dampers=(replace(dm, layout="per_bay",
+                                                             bay_position="support"),))
         spread = base.with_(support=fine, dampers=(dm,))
         a = periodic_receptance(solve_bloch(lumped, F), p, load_at=0.0, positions=x).total
         b = periodic_receptance(solve_bloch(spread, F), p, load_at=0.0, positions=x).total
