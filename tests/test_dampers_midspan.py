@@ -282,6 +282,22 @@ def test_midspan_damper_raises_decay_near_tuning_and_acts_on_the_pinned_pinned_m
     assert i[1] > i[2] > 0 and i[1] > i[0]
 
 
+def test_rolling_noise_sees_the_midspan_damper():
+    """The noise chain on periodic track (contact averaged over the bay): the absorbers
+    lower the rail's vertical power in the 1 kHz band, more at mid-span (the pinned-pinned
+    antinode) than at the supports."""
+    from railmodel.noise import rolling_noise
+
+    base = {"noise.fmin": 800.0, "noise.fmax": 1250.0, "noise.per_band": 2}
+    out = {}
+    for name, sets in (("none", PERIODIC), ("midspan", MID), ("support", SUP)):
+        cfg = resolve_config("thesis-soft", {**sets, **base})
+        r = rolling_noise(build_track(cfg), cfg)
+        out[name] = r.power_db["rail_vertical"][list(r.frequency).index(1000)]
+    print("rail vertical power, 1 kHz band, dB:", out)
+    assert out["midspan"] < out["support"] < out["none"]
+
+
 @pytest.mark.parametrize("value", ["quarter", "Midspan", 0.3, ""])
 def test_bad_bay_position_names_the_field_value_and_choices(value):
     with pytest.raises(InputError) as e:
