@@ -14,6 +14,8 @@ Tolerances:
 * GRAM_TOL = 1e-5: trapezoid rule on a 2.5 mm grid over +-30 m, as tests/test_periodic_energy.py;
 * LIMIT_RTOL = 0.01: n absorbers per bay of tests/test_dampers_bay.py (midpoint instead of
   trapezoid rule of the wave field: both second order in the spacing);
+* 2 EDGE_RTOL (railmodel.periodic.bands): two band analyses each refine an edge to
+  EDGE_RTOL of its frequency;
 * BLOCH_TOL = 1e-8: u(d) = lambda u(0) of a Bloch wave through the two half bays
   (round-off of the scattering; waves with |lambda| < 1e-6 are round-off there).
 """
@@ -29,9 +31,9 @@ from railmodel.dampers import BAY_POSITIONS, RailDamper, TunedMass
 from railmodel.errors import InputError
 from railmodel.periodic import (PeriodicSupport, band_analysis, periodic_receptance,
                                 solve_bloch, virtual_en15461)
+from railmodel.periodic.bands import EDGE_RTOL
 from railmodel.periodic.bloch import bay_damper_stiffness
-from railmodel.periodic.energy import RADIATING_ROWS, mean_square_velocity, rail_gram, \
-    support_gram
+from railmodel.periodic.energy import RADIATING_ROWS, rail_gram, support_gram
 from railmodel.response import Point
 
 ZERO_RTOL = 1e-12
@@ -88,6 +90,11 @@ def test_default_per_bay_position_is_midspan_and_zero_mass_gives_todays_results(
     for x0 in (0.1, 0.45):
         assert _rel(rail_gram(b, [p, q], x0), rail_gram(a, [p, q], x0)) < ZERO_RTOL
         assert _rel(support_gram(b, [p], x0), support_gram(a, [p], x0)) < ZERO_RTOL
+    # the stop bands through the mid-span cell's pencil: edges refined to EDGE_RTOL each
+    ba, bb = band_analysis(plain), band_analysis(zero)
+    assert len(ba.edges) == len(bb.edges) and ba.pinned_pinned.keys() == bb.pinned_pinned.keys()
+    for ea, eb in zip(ba.edges, bb.edges):
+        assert abs(ea.frequency - eb.frequency) <= 2 * EDGE_RTOL * ea.frequency
 
 
 def test_midspan_damper_is_passive_and_reciprocal():

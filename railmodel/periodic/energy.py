@@ -76,7 +76,8 @@ def _first_bays(sol, loads, load_at):
 
 
 def _through(sol, lead, j, side, count):
-    """The lead after crossing ``count`` pieces from piece j outwards (:func:`railmodel.periodic.response.walk`)."""
+    """The lead after crossing ``count`` pieces from piece j outwards, as in
+    :func:`railmodel.periodic.response.walk`."""
     for _ in range(count):
         nxt = j + 1 if side == 1 else j  # the scatterer the lead runs into
         lead = np.einsum("fij,fj->fi", sol.transmission(nxt) * sol.Qp[:, None, :], lead)
