@@ -13,6 +13,7 @@ pytest.importorskip("playwright")
 from railmodel.app import export  # noqa: E402
 
 from .test_browser import open_ready, tab, wait_for  # noqa: E402
+from .test_browser_ux import type_entry  # noqa: E402
 
 #: the text of every legend item of the page
 LEGEND_JS = """() => { const out = [];
@@ -52,12 +53,18 @@ def test_a_link_with_overlays_opens_with_them_in_legend_and_table(server, page, 
     msg = page.locator(".rm-message p")
     wait_for(lambda: msg.count() and "overlay2" in msg.first.inner_text(), what="message")
     assert "broken <i>" in msg.first.inner_text() and "left out" in msg.first.inner_text()
-    # the address keeps the good overlay only
-    wait_for(lambda: "overlay1" in urllib.parse.parse_qs(urllib.parse.urlparse(
-        page.url).query))
-    q = urllib.parse.parse_qs(urllib.parse.urlparse(page.url).query)
-    assert q["overlay1"] == [f"{NAME};pad.ky=60000000.0"] and "overlay2" not in q
     page.screenshot(path=os.path.join(artifacts, "ux_overlay_link_dispersion.png"))
+    # a change: the address the page writes carries the good overlay, as a difference
+    # from the new configuration, and not the bad one
+    type_entry(page, "pad.ky", 200)
+    wait_for(lambda: dash.state.config["pad.ky"] == 200e6)
+
+    def query():  # as the browser has it now (page.url follows it only lazily)
+        return urllib.parse.parse_qs(urllib.parse.urlparse(
+            page.evaluate("() => location.href")).query)
+    wait_for(lambda: query().get("pad.ky") == ["200000000.0"], what="address rewritten")
+    q = query()
+    assert q["overlay1"] == [f"{NAME};pad.ky=60000000.0"] and "overlay2" not in q
     tab(page, "Wave shapes")
     settled(dash, "Wave shapes")
     page.wait_for_timeout(1500)  # the figures' last draw
