@@ -3,9 +3,10 @@
 :func:`build` draws the Dispersion, Mobility, Decay and Wave-shape views of a
 track on periodic supports (Bloch waves, stop bands shaded, pinned-pinned
 marked, a table of the continuous-equivalent cut-ons beside the stop bands; mobility
-with the load at mid-span, above a sleeper and at the contact position); :func:`extend` adds to the views of any track the ISO 3095
-margins and the wave-method decay beside EN 15461 (Decay) and the wheel's
-natural frequencies and share of the A-weighted level (Noise). Data come from
+with the load at mid-span, above a sleeper and at the contact position); :func:`extend`
+adds to the views of any track the ISO 3095 margins and the wave-method decay beside
+EN 15461 (Decay) and the wheel's natural frequencies and share of the A-weighted level
+(Noise). Data come from
 :mod:`app.compute` and :mod:`app.compute_extra`; the elements are styled
 through the template cache of :mod:`app.views`, and every element a view can
 hold is always present (empty when there is nothing to mark), so a slider step
