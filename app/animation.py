@@ -17,8 +17,8 @@ import numpy as np
 import panel as pn
 import param
 
-__all__ = ["ShapeAnimator", "shape_frames", "frame_xy", "tag_sources", "FRAMES_PER_CYCLE",
-           "ROUND_M"]
+__all__ = ["ShapeAnimator", "shape_frames", "frame_xy", "tag_sources", "overlay_source",
+           "FRAMES_PER_CYCLE", "ROUND_M"]
 
 FRAMES_PER_CYCLE = 24
 #: the frame data are rounded to this many metres (1 µm: a pixel of the plot is ~1 mm)
@@ -41,23 +41,32 @@ def _path(name: str, outline: int, u, k) -> dict:
             "yi": _r(-k * u[:, 0].imag)}
 
 
-def shape_frames(s: dict, scale: float, ref: dict | None = None) -> dict:
+def overlay_source(name: str, j: int) -> str:
+    """The source name of named overlay ``name``'s displaced outline in panel ``j``."""
+    return f"rm-anim-ov-{j}-{name}"
+
+
+def shape_frames(s: dict, scale: float, ref: dict | None = None, overlays=()) -> dict:
     """The animation data of :func:`app.compute.shapes` results: one entry per drawn
     displaced path (source name, outline and scaled displacement parts), in the
-    scaling of :func:`app.views.shapes_plot`."""
+    scaling of :func:`app.views.shapes_plot`; ``overlays``: [(name, shapes)] of the
+    named overlays (:mod:`app.overlays`), each drawn in the panels of its waves."""
     y, z = np.asarray(s["y"]), np.asarray(s["z"])
     h = float(np.ptp(y))
     outlines = [[_r(z), _r(-y)]]  # (x0, y0) of the plot: z right, y up
-    if ref is not None:
-        outlines.append([_r(ref["z"]), _r(-np.asarray(ref["y"]))])
+    others = ([] if ref is None else [("ref", ref)]) + list(overlays)
+    for _, o in others:
+        outlines.append([_r(o["z"]), _r(-np.asarray(o["y"]))])
     paths = []
     for j, lab in enumerate(s["labels"]):
         u = s["u"][j]
         paths.append(_path(f"rm-anim-{j}", 0, u, _scale(u, h, scale)))
-        if ref is not None and lab in ref["labels"]:
-            ur = ref["u"][ref["labels"].index(lab)]
-            paths.append(_path(f"rm-anim-ref-{j}", 1, ur,
-                               _scale(ur, float(np.ptp(ref["y"])), scale)))
+        for m, (name, o) in enumerate(others, start=1):
+            if lab in o["labels"]:
+                uo = o["u"][o["labels"].index(lab)]
+                src = f"rm-anim-ref-{j}" if ref is not None and m == 1 else \
+                    overlay_source(name, j)
+                paths.append(_path(src, m, uo, _scale(uo, float(np.ptp(o["y"])), scale)))
     return {"outlines": outlines, "paths": paths, "n": FRAMES_PER_CYCLE}
 
 
@@ -77,13 +86,27 @@ def tag_sources(pane) -> int:
     the number named."""
     from holoviews.plotting.bokeh.element import OverlayPlot
 
+    def label(sp) -> str:
+        try:
+            return str(sp.hmap.last.label or "")
+        except AttributeError:
+            return ""
+
     n = 0
     for plot, _ in list(getattr(pane, "_plots", {}).values()):
         for j, op in enumerate(plot.traverse(lambda p: p, [OverlayPlot])):
             subs = list(op.subplots.values())
-            names = {len(subs) - 1: f"rm-anim-{j}"}
-            if len(subs) >= 3:  # the reference's path comes right before (named overlays
-                names[len(subs) - 2] = f"rm-anim-ref-{j}"  # before it: still, app.overlays
+            last = len(subs) - 1
+            names = {last: f"rm-anim-{j}"}
+            labels = [label(sp) for sp in subs]
+            # between the undeformed outline (first) and this track's path (last): the
+            # named overlays' paths (labelled with their names), then the reference's
+            plain = [i for i in range(1, last) if not labels[i]]
+            if plain:
+                names[plain[-1]] = f"rm-anim-ref-{j}"
+            for i in range(1, last):
+                if labels[i]:
+                    names[i] = overlay_source(labels[i], j)
             for i, name in names.items():
                 src = subs[i].handles.get("source")
                 if src is not None:

@@ -640,9 +640,11 @@ class Dashboard(pn.viewable.Viewer):
         """The animation data of the drawn wave shapes (cached compute stages)."""
         st = self.state
         f = round(st.shape_frequency, 6)
-        ref = None if st.reference is None else compute.shapes(
+        sets = overlays.shape_sets  # Bloch waves on periodic supports, as the view draws
+        ref = None if st.reference is None else sets(
             tuple(sorted(st.reference["config"].items())), f)
-        return animation.shape_frames(compute.shapes(st.key, f), st.shape_scale, ref)
+        named = [(name, sets(key, f)) for name, _, key in self.overlays.snapshot()]
+        return animation.shape_frames(sets(st.key, f), st.shape_scale, ref, named)
 
     def _animation_stopped(self, phase_deg: float) -> None:
         """The browser stopped the animation: the server draws the phase it stopped at."""

@@ -31,6 +31,7 @@ from . import safe
 from .state import MAX_OVERLAY_NAME, MAX_OVERLAYS, check_overlay_name, freeze
 
 __all__ = ["MAX_OVERLAYS", "MAX_NAME", "COLORS", "Overlays", "display", "check_name",
+           "shape_sets",
            "extend", "table_rows", "table_html"]
 
 MAX_NAME = MAX_OVERLAY_NAME
@@ -238,7 +239,9 @@ def _dispersion(obj, snap, ovs):
         shared_axes=False)
 
 
-def _shape_sets(key, frequency: float) -> dict:
+def shape_sets(key, frequency: float) -> dict:
+    """The wave shapes a configuration's Wave shapes view draws (Bloch waves on periodic
+    supports)."""
     from . import compute, compute_extra
 
     return compute_extra.bloch_shapes(key, frequency) if compute_extra.periodic(key) else \
@@ -248,15 +251,16 @@ def _shape_sets(key, frequency: float) -> dict:
 def _shapes(obj, snap, ovs):
     """In each wave's panel, every overlay's outline displaced by the same wave (same
     name) at the view's phase and scale, dash-dotted in its colour; waves an overlay
-    does not have are left out. Drawn before this track's own displaced outline (the
-    animation moves the last path of a panel; overlays keep the still phase)."""
+    does not have are left out. Drawn before this track's own displaced outline and the
+    reference's (:func:`app.animation.tag_sources` finds each path by its place and
+    label, so Play moves the overlays too)."""
     import holoviews as hv
 
     from . import views
 
     f = round(snap["shape_frequency"], 6)
-    mine = _shape_sets(snap["key"], f)
-    theirs = [(name, color, _shape_sets(key, f)) for name, color, key in ovs]
+    mine = shape_sets(snap["key"], f)
+    theirs = [(name, color, shape_sets(key, f)) for name, color, key in ovs]
     phase = np.radians(snap.get("phase", 0.0))
     scale = snap.get("shape_scale", 1.0)
     closed = lambda a: np.append(a, a[:1])  # noqa: E731
@@ -350,7 +354,5 @@ def table_html(current: Mapping[str, Any], ovs) -> str:
     header, rows = table_rows(current, ovs)
     colours = safe.esc(", ".join(f"{name} {_COLOR_NAMES.get(c, c)}" for name, c, _ in ovs))
     return ("<p><b>Named overlays</b> (dash-dotted in their colours on every view: "
-            f"{colours}; Wave shapes: at the still phase, "
-            "Play moves this track only; differences from the current configuration in "
-            "brackets)</p>" + safe.table(header, rows, css="rm-table "
+            f"{colours}; differences from the current configuration in brackets)</p>" + safe.table(header, rows, css="rm-table "
                                                           "rm-overlay-diff"))

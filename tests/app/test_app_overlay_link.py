@@ -168,12 +168,42 @@ def test_wave_shapes_draw_the_overlays_outline_of_the_same_wave(dash):
                                    closed(theirs["z"] + k * d[:, 1]), rtol=SAME_RTOL)
         np.testing.assert_allclose(paths[1].dimension_values(1),
                                    closed(-(theirs["y"] + k * d[:, 0])), rtol=SAME_RTOL)
-    assert "Play moves this track only" in dash.overlay_table.object
+
+
+@pytest.mark.parametrize("layout", ["continuous", "periodic"])
+def test_animation_frames_of_the_overlays_are_the_drawn_outlines(dash, layout):
+    """The browser's frame at phase p of each overlay's (and the reference's and this
+    track's) outline is the path the server draws at p; on periodic supports the Bloch
+    waves' (the frames were the continuous track's shapes there)."""
+    dash.controls["support.layout"].widget.value = layout
+    dash.state.pin()
+    add(dash, "soft", **{"pad.ky": 60e6})
+    dash.state.set_key("pad.ky", 300e6)
+    frames = dash._shape_frames()
+    names = [p["name"] for p in frames["paths"]]
+    assert names[:3] == ["rm-anim-0", "rm-anim-ref-0", animation.overlay_source("soft", 0)]
+    for deg in (0.0, 135.0):
+        obj = dash.view_object("Wave shapes", phase=deg)
+        for j, panel in enumerate(obj.values()):
+            paths = [el for el in panel if isinstance(el, hv.Path)]
+            assert [p.label for p in paths] == ["", "soft", "", ""]
+            want = {f"rm-anim-{j}": paths[3], f"rm-anim-ref-{j}": paths[2],
+                    animation.overlay_source("soft", j): paths[1]}
+            for i, p in enumerate(frames["paths"]):
+                if p["name"] in want:
+                    x, y = animation.frame_xy(frames, i, np.radians(deg))
+                    el = want.pop(p["name"])
+                    np.testing.assert_allclose(x, el.dimension_values(0), rtol=0,
+                                               atol=2 * animation.ROUND_M)
+                    np.testing.assert_allclose(y, el.dimension_values(1), rtol=0,
+                                               atol=2 * animation.ROUND_M)
+            assert want == {}, want
 
 
 def test_animation_names_the_reference_path_with_overlays_drawn():
-    """With a pinned reference and two overlays, the browser's animation still finds
-    this track's and the reference's displaced outlines (app.animation names them)."""
+    """With a pinned reference and two overlays, the browser's animation finds this
+    track's, the reference's and each overlay's displaced outlines (app.animation names
+    their sources)."""
     import panel as pn
 
     doc = Document()
@@ -194,7 +224,9 @@ def test_animation_names_the_reference_path_with_overlays_drawn():
             src = srcs[p["name"]]
             np.testing.assert_allclose(np.asarray(src.data["xs"][0]), x, rtol=0,
                                        atol=2 * animation.ROUND_M)
-        assert {p["name"] for p in frames["paths"]} >= {"rm-anim-0", "rm-anim-ref-0"}
+        assert {p["name"] for p in frames["paths"]} >= {
+            "rm-anim-0", "rm-anim-ref-0", animation.overlay_source("a", 0),
+            animation.overlay_source("b", 0)}
     finally:
         pn.state.curdoc = None
 
