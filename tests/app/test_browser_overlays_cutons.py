@@ -10,7 +10,7 @@ import pytest
 
 pytest.importorskip("playwright")
 
-from railmodel.app import export  # noqa: E402
+from railmodel.app import animation, export  # noqa: E402
 
 from .test_browser import open_ready, tab, wait_for  # noqa: E402
 from .test_browser_ux import type_entry  # noqa: E402
@@ -21,6 +21,11 @@ LEGEND_JS = """() => { const out = [];
     if (m.type === "LegendItem" && m.label && m.label.value !== undefined)
       out.push(m.label.value);
   return out; }"""
+
+#: the xs of the Bokeh source named ``name`` (none if no such source)
+SOURCE_XS_JS = """(name) => { for (const d of Bokeh.documents) for (const m of d.all_models)
+    if (m.name === name && m.data !== undefined) return Array.from(m.data.xs[0]);
+  return null; }"""
 
 NAME = "soft <b>x</b>"
 
@@ -69,6 +74,16 @@ def test_a_link_with_overlays_opens_with_them_in_legend_and_table(server, page, 
     settled(dash, "Wave shapes")
     page.wait_for_timeout(1500)  # the figures' last draw
     page.screenshot(path=os.path.join(artifacts, "ux_overlay_link_shapes.png"))
+    # Play moves the overlay's outline in the page too
+    before = page.evaluate(SOURCE_XS_JS, animation.overlay_source(NAME, 0))
+    assert before, "the overlay's outline has its animation name"
+    page.locator(".rm-anim-play").click()
+    wait_for(lambda: page.evaluate("() => window.rmAnimationFrames || 0") >= 5,
+             what="frames")
+    wait_for(lambda: page.evaluate(SOURCE_XS_JS, animation.overlay_source(NAME, 0))
+             != before, what="overlay outline moved")
+    page.locator(".rm-anim-play").click()  # stop
+    wait_for(lambda: not dash.animator.playing)
     assert dialogs == []
 
 
