@@ -311,9 +311,38 @@ class AppState(param.Parameterized):
 
     # --- JSON and URL --------------------------------------------------------------
     def to_json(self) -> str:
-        return json.dumps({"railmodel_config": 1, "preset": self.preset,
-                           "config": config_to_jsonable(self.config),
-                           "settings": self.settings()}, indent=1)
+        """The saved configuration; with named overlays, ``"overlays"``: [{"name",
+        "config": the keys where the overlay differs from this configuration}]."""
+        doc = {"railmodel_config": 1, "preset": self.preset,
+               "config": config_to_jsonable(self.config), "settings": self.settings()}
+        if self.overlays:
+            doc["overlays"] = [{"name": name, "config": config_to_jsonable(
+                {k: v for k, v in cfg.items() if self.config.get(k) != v})}
+                for name, cfg in self.overlays]
+        return json.dumps(doc, indent=1)
+
+    @staticmethod
+    def _check_saved_overlays(entries, config: Mapping[str, Any]) -> list:
+        """The ``"overlays"`` of a saved configuration over its ``config``; InputError
+        naming the first wrong entry."""
+        if not isinstance(entries, list) or len(entries) > MAX_OVERLAYS:
+            raise InputError("overlays", type(entries).__name__ if not isinstance(
+                entries, list) else f"{len(entries)} entries",
+                f"a list of at most {MAX_OVERLAYS} {{name, config}} objects")
+        items: list = []
+        for i, e in enumerate(entries):
+            if not isinstance(e, dict) or not isinstance(e.get("config", {}), dict):
+                raise InputError(f"overlays[{i}]", type(e).__name__,
+                                 "an object with a name and a 'config' object")
+            name = check_overlay_name(e.get("name"), [n for n, _ in items])
+            cfg = {**config, **config_from_jsonable(e.get("config", {}))}
+            try:
+                build_track(inputs.solver_config(cfg))
+            except InputError as exc:
+                raise InputError(f"overlays[{i}] ({name})", "configuration",
+                                 str(exc)) from None
+            items.append((name, cfg))
+        return items
 
     def load_json(self, text: str | bytes) -> str | None:
         """Replace the state by a saved configuration; the error text or None."""
@@ -332,11 +361,13 @@ class AppState(param.Parameterized):
             cfg = {**preset_config(preset), **config_from_jsonable(doc["config"])}
             build_track(inputs.solver_config(cfg))
             settings = self._check_settings(doc.get("settings", {}))
+            named = {} if "overlays" not in doc else {
+                "overlays": self._check_saved_overlays(doc["overlays"], cfg)}
         except InputError as exc:
             self._error("load", exc)
             return str(exc)
         self._error("load", None)
-        self.param.update(preset=preset, config=cfg, **settings)
+        self.param.update(preset=preset, config=cfg, **settings, **named)
         return None
 
     def _check_settings(self, values: Mapping[str, Any]) -> dict:

@@ -1,6 +1,8 @@
 """Issue 13: named overlays on the Dispersion and Wave shapes views, and carried in a
 shared link (the URL query), as Python objects (no browser)."""
 
+import json
+
 import holoviews as hv
 import numpy as np
 import pytest
@@ -116,6 +118,37 @@ def test_escaped_separators_round_trip():
     q = overlay_query([(name, {**cfg, "pad.ky": 7e7})], cfg)
     items, msgs = parse_overlay_query(q, cfg)
     assert msgs == [] and items == [(name, {**cfg, "pad.ky": 7e7})]
+
+
+def test_overlays_saved_with_the_configuration_and_loaded_back(dash):
+    add(dash, EVIL, **{"pad.ky": 60e6})
+    add(dash, "curved", **{"curvature_radius": 300.0})
+    doc = json.loads(dash.state.to_json())
+    assert doc["overlays"] == [{"name": EVIL, "config": {"pad.ky": 60e6}},
+                               {"name": "curved", "config": {"curvature_radius": 300.0}}]
+    other = Dashboard()
+    assert other.state.load_json(dash.state.to_json()) is None
+    assert other.overlays.snapshot() == dash.overlays.snapshot()
+    # a file without overlays leaves them; the CLI reads the file (it ignores overlays)
+    assert other.state.load_json(json.dumps({"config": {"pad.ky": 3e8}})) is None
+    assert other.overlays.names() == [EVIL, "curved"]
+    from railmodel.configfile import parse_config_document
+
+    assert parse_config_document(dash.state.to_json())[1] == dash.state.config
+
+
+@pytest.mark.parametrize("entries, why", [
+    ([{"name": "x", "config": {"pad.ky": -1}}], "overlays[0] (x)"),
+    ([{"name": "", "config": {}}], "overlay name"),
+    ([{"name": "x", "config": {"rail.outline": "/etc/passwd"}}], "rail.outline"),
+    ("soft", "overlays"),
+    ([{"name": f"o{i}"} for i in range(6)], "at most 5"),
+])
+def test_a_saved_file_with_a_bad_overlay_is_refused_whole(dash, entries, why):
+    text = json.dumps({"config": {"pad.ky": 3e8}, "overlays": entries})
+    err = dash.state.load_json(text)
+    assert err and why in err and dash.state.errors["load"] == err
+    assert dash.state.config["pad.ky"] == 120e6 and dash.overlays.names() == []
 
 
 # --- Dispersion and Wave shapes -------------------------------------------------------
