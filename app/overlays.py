@@ -17,7 +17,6 @@ take the hashable snapshot :func:`snapshot` gives.
 from __future__ import annotations
 
 import math
-import re
 from typing import Any, Mapping
 
 import numpy as np
@@ -31,8 +30,7 @@ from . import safe
 from .state import MAX_OVERLAY_NAME, MAX_OVERLAYS, check_overlay_name, freeze
 
 __all__ = ["MAX_OVERLAYS", "MAX_NAME", "COLORS", "Overlays", "display", "check_name",
-           "shape_sets",
-           "extend", "table_rows", "table_html"]
+           "shape_sets", "extend", "table_rows", "table_html"]
 
 MAX_NAME = MAX_OVERLAY_NAME
 #: one colour per overlay slot (none of the wave colours of app.views)
