@@ -149,7 +149,16 @@ def _with(panel, extra: list, widen: bool = False):
 
 
 def extend(view: str, obj, snap: Mapping[str, Any]):
-    """The view ``obj`` with every overlay of ``snap["overlays"]`` drawn over it."""
+    """The view ``obj`` with every overlay of ``snap["overlays"]`` drawn over it, its
+    legends fitted to their panels (:func:`app.views.fit_legends`: each overlay is one
+    more entry)."""
+    from . import views
+
+    obj = _extend(view, obj, snap)
+    return obj if obj is None else views.fit_legends(obj)
+
+
+def _extend(view: str, obj, snap: Mapping[str, Any]):
     import holoviews as hv
 
     from . import compute, points, views

@@ -12,7 +12,7 @@ import holoviews as hv
 from .points import y_label
 
 __all__ = ["COLORS", "dispersion_plot", "mobility_plot", "decay_plot", "shapes_plot",
-           "noise_plot", "db"]
+           "noise_plot", "db", "fit_legends", "legend_entries"]
 
 hv.extension("bokeh", logo=False)
 # canvas, not WebGL (HoloViews' default): the curves have hundreds of points, and a browser
@@ -174,6 +174,51 @@ def dispersion_plot(w, cuton: dict, ref=None) -> hv.Layout:
             + (" (cut-ons dotted, named)" if sel else ""))
         panels.append(lines)
     return hv.Layout(panels).cols(1).opts(shared_axes=False)  # as drawn live (app.main)
+
+
+#: a legend item's height with the compact spacing below (px: 16 px glyph, 2 px apart)
+LEGEND_ITEM_PX = 18
+#: a panel's height that is not its frame (title, x axis and its label, px)
+_PANEL_CHROME_PX = 90
+_COMPACT_LEGEND = {"spacing": 2, "label_height": 16, "glyph_height": 16, "padding": 4,
+                   "margin": 4}
+
+
+def legend_entries(panel) -> int:
+    """Legend entries of a drawn panel: its distinct labels (HoloViews groups elements
+    of one label in one entry), lines and text marks left out."""
+    if not isinstance(panel, hv.Overlay):
+        return 0
+    labels = [el.label for el in panel.values()
+              if el.label and not isinstance(el, (hv.VLine, hv.HLine, hv.Labels))]
+    return len(dict.fromkeys(labels))
+
+
+def fit_legends(layout):
+    """A layout whose right-hand legends fit their panels' height: a legend with more
+    entries than the frame holds gets compact items and as many columns as it needs
+    (else Bokeh draws it past the frame, over the toolbar); a legend of more than 25
+    glyphs is kept (HoloViews would hide it)."""
+    import math
+
+    for panel in layout.values() if isinstance(layout, hv.Layout) else [layout]:
+        n = legend_entries(panel)
+        if not n:
+            continue
+        opts = hv.Store.lookup_options("bokeh", panel, "plot").kwargs
+        if opts.get("show_legend") is False or opts.get("legend_position", "right") not in (
+                "right", "left"):
+            continue
+        height = opts.get("height") or _H
+        rows = max(3, int((height - _PANEL_CHROME_PX) // LEGEND_ITEM_PX))
+        # HoloViews hides a legend over 25 glyphs (legend_limit): the grouped entries of
+        # a pinned reference or overlays (one per wave each) stay
+        extra = {} if len(panel) <= 25 else {"legend_limit": len(panel) + 1}
+        if n * 23 + 20 > height - _PANEL_CHROME_PX:  # Bokeh's default items do not fit
+            extra.update(legend_opts=_COMPACT_LEGEND, legend_cols=math.ceil(n / rows))
+        if extra:
+            panel.opts(**extra)
+    return layout
 
 
 def per_wave_db(total, term) -> np.ndarray:

@@ -272,3 +272,33 @@ def test_overlays_keep_their_colours_between_views(dash):
                if el.label == "soft"]
         assert els and {el.opts.get().kwargs["color"] for el in els} == {color}, view
     assert color == overlays.COLORS[0]
+
+
+@pytest.mark.parametrize("layout, n_overlays", [("periodic", 0), ("periodic", 4),
+                                                ("continuous", 5)])
+def test_legends_fit_their_panels_with_overlays(dash, layout, n_overlays):
+    """A right-hand legend longer than its frame is drawn past it, over the toolbar (the
+    periodic Dispersion view's 11 entries did): legends get compact items and columns so
+    that their rows fit the frame."""
+    from railmodel.app import views
+
+    dash.controls["support.layout"].widget.value = layout
+    for i in range(n_overlays):
+        add(dash, f"pad {i}", **{"pad.ky": (60 + 100 * i) * 1e6})
+    for view in ("Dispersion", "Decay", "Noise"):
+        obj = dash.view_object(view)
+        fig = hv.render(obj, backend="bokeh")
+        legends = [leg for leg in fig.select({"type": Legend}) if leg.items]
+        shown = 0
+        for panel in obj.values():
+            n = views.legend_entries(panel)
+            opts = hv.Store.lookup_options("bokeh", panel, "plot").kwargs
+            if not n or opts.get("show_legend") is False:
+                continue
+            cols = opts.get("legend_cols") or 1
+            rows = -(-n // cols)
+            item = views.LEGEND_ITEM_PX if opts.get("legend_cols") else 23
+            assert rows * item + 20 <= opts["height"] - views._PANEL_CHROME_PX + 20, \
+                (view, n, cols)
+            shown += 1
+        assert len(legends) == shown, view  # none hidden (HoloViews' legend_limit)

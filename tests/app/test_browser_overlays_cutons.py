@@ -124,3 +124,18 @@ def test_periodic_dispersion_shows_continuous_cutons_beside_the_stop_bands(serve
     box, tabs = table.bounding_box(), page.locator(".rm-tabs").first.bounding_box()
     assert box["x"] + box["width"] <= tabs["x"] + tabs["width"] + 1
     page.screenshot(path=os.path.join(artifacts, "ux_periodic_cutons.png"))
+
+
+def test_five_overlays_keep_readable_legends(server, page, artifacts):
+    """Five overlays on the Dispersion view: every legend shown (HoloViews hides one of
+    more than 25 glyphs), in columns that fit the panel (screenshot judged by eye)."""
+    url, sessions = server
+    query = {f"overlay{i}": f"pad {i};pad.ky={(60 + 100 * i) * 1e6!r}" for i in range(1, 6)}
+    open_ready(page, url, "?" + urllib.parse.urlencode(query))
+    dash = sessions[-1]
+    wait_for(lambda: len(dash.overlays.names()) == 5)
+    settled(dash, "Dispersion")
+    wait_for(lambda: all(page.evaluate(LEGEND_JS).count(f"pad {i}") == 2
+                         for i in range(1, 6)), what="five overlays in both legends")
+    page.wait_for_timeout(1000)
+    page.screenshot(path=os.path.join(artifacts, "ux_overlays_five_dispersion.png"))
