@@ -151,6 +151,21 @@ def test_a_saved_file_with_a_bad_overlay_is_refused_whole(dash, entries, why):
     assert dash.state.config["pad.ky"] == 120e6 and dash.overlays.names() == []
 
 
+def test_every_kind_of_value_round_trips_in_an_overlay_entry():
+    """Choices, none (the default), an infinite radius and booleans: the overlay read
+    back from its link entry is the configuration it was made from."""
+    st = AppState()
+    st.set_key("curvature_radius", 300.0)
+    st.set_key("pad.width", 0.15)
+    cfg = {**st.config, "model.torsion": False, "curvature_radius": float("inf"),
+           "pad.width": None, "support.type": "bibloc"}
+    q = overlay_query([("x", cfg)], st.config)
+    assert set(q["overlay1"].split(";")[1:]) == {
+        "support.type=bibloc", "pad.width=none", "curvature_radius=inf",
+        "model.torsion=False"}
+    assert parse_overlay_query(q, st.config) == ([("x", cfg)], [])
+
+
 # --- Dispersion and Wave shapes -------------------------------------------------------
 def test_dispersion_draws_each_overlays_waves_under_one_legend_entry(dash):
     key = add(dash, "soft", **{"pad.ky": 60e6})
