@@ -87,7 +87,7 @@ def test_a_link_with_overlays_opens_with_them_in_legend_and_table(server, page, 
     assert dialogs == []
 
 
-def test_mobility_view_csv_downloads_the_chosen_quantity(server, page):
+def test_mobility_view_csv_downloads_the_chosen_quantity(server, page, artifacts):
     url, sessions = server
     open_ready(page, url, "?points=y%40contact%3Bz%40pos2&noise.contact_offset=0.01")
     dash = sessions[-1]
@@ -95,6 +95,10 @@ def test_mobility_view_csv_downloads_the_chosen_quantity(server, page):
     settled(dash, "Mobility")
     page.locator(".rm-quantity button", has_text="receptance").click()
     wait_for(lambda: dash.state.quantity == "receptance")
+    assert "mobility_view.csv" in page.locator(".rm-mobility-note p").inner_text()
+    settled(dash, "Mobility")
+    page.wait_for_timeout(1000)
+    page.screenshot(path=os.path.join(artifacts, "ux_mobility_view_csv.png"))
     page.locator(".rm-table-select select").select_option(export.MOBILITY_VIEW_CSV)
     with page.expect_download(timeout=60000) as d:
         page.locator(".rm-dl-csv button").click()
