@@ -932,10 +932,14 @@ class Dashboard(pn.viewable.Viewer):
 
     @staticmethod
     def _signature(obj) -> tuple:
-        """Structure of a view (panels, element types and labels): equal -> update in place."""
+        """Structure of a view (panels, element types, labels and dimensions): equal ->
+        update in place. The dimensions: another quantity of the mobility view (another
+        axis, dB re 1 m/N instead of m/(s N)) is drawn anew (in place it kept the previous
+        quantity's range, the curves off the axis)."""
         if obj is None:
             return ()
-        return tuple(tuple((type(el).__name__, views.base_label(el.label)) for el in
+        return tuple(tuple((type(el).__name__, views.base_label(el.label),
+                            tuple(d.name for d in el.dimensions())) for el in
                            (p.values() if isinstance(p, hv.Overlay) else [p]))
                      for p in obj.values())
 

@@ -52,8 +52,14 @@ class MobilityChooser:
         self.points.param.watch(self._changed, "value")
         self.quantity.param.watch(self._changed, "value")
         state.param.watch(self._sync, ["points", "quantity"])
-        self.panel = pn.Column(pn.Row(self.quantity, margin=0), self.points, self.error,
-                               margin=0)
+        from . import export, safe
+
+        self.note = pn.pane.HTML(safe.para(
+            f"Export: {export.MOBILITY_VIEW_CSV} (Export and files) holds these curves, "
+            "with the unit of every column"), css_classes=["rm-mobility-note"],
+            margin=(0, 10), styles={"font-size": "85%"})
+        self.panel = pn.Column(pn.Row(self.quantity, margin=0), self.points, self.note,
+                               self.error, margin=0)
 
     def _changed(self, _event) -> None:
         if self._syncing:

@@ -10,10 +10,10 @@ import pytest
 
 pytest.importorskip("playwright")
 
-from railmodel.app import animation, export  # noqa: E402
+from railmodel.app import animation, compute, export, views  # noqa: E402
 
 from .test_browser import open_ready, tab, wait_for  # noqa: E402
-from .test_browser_ux import type_entry  # noqa: E402
+from .test_browser_ux import RANGES_JS, type_entry  # noqa: E402
 
 #: the text of every legend item of the page
 LEGEND_JS = """() => { const out = [];
@@ -95,8 +95,15 @@ def test_mobility_view_csv_downloads_the_chosen_quantity(server, page, artifacts
     settled(dash, "Mobility")
     page.locator(".rm-quantity button", has_text="receptance").click()
     wait_for(lambda: dash.state.quantity == "receptance")
-    assert "mobility_view.csv" in page.locator(".rm-mobility-note p").inner_text()
+    note = page.locator(".rm-mobility-note p")
+    wait_for(lambda: note.count() and "mobility_view.csv" in note.first.inner_text(),
+             what="export note")
     settled(dash, "Mobility")
+    # the receptance on its own axis (the mobility's range was kept: curves off the axis)
+    level = views.db(compute.mobility(dash.state.key, dash._grid(), "y@contact", "coupled",
+                                      "receptance")["total"])
+    wait_for(lambda: any(r[0] <= level.min() and level.max() <= r[1]
+                         for r in page.evaluate(RANGES_JS)), what="receptance axis")
     page.wait_for_timeout(1000)
     page.screenshot(path=os.path.join(artifacts, "ux_mobility_view_csv.png"))
     page.locator(".rm-table-select select").select_option(export.MOBILITY_VIEW_CSV)
