@@ -35,12 +35,12 @@ from railmodel.io import table_to_csv
 
 from . import (animation, compute, filecheck, inputs, jobs, overlays, periodic_controls,
                periodic_view, points, safe, viewtools, views)
-from . import layout
+from . import gate, layout
 from .layout import help_pane
 from .state import AppState
 from .upload import SizedFileInput
 
-__all__ = ["Dashboard", "create_app", "serve", "MAX_UPLOAD_BYTES", "VIEW_NAMES",
+__all__ = ["Dashboard", "create_app", "application", "serve", "MAX_UPLOAD_BYTES", "VIEW_NAMES",
            "live_sessions", "BUSY_AFTER_S"]
 
 #: uploads larger than this are refused (default; RAILMODEL_MAX_FILE_BYTES sets another)
@@ -93,8 +93,8 @@ def _batched(freeze: bool = False):
 
 #: sidebar controls fill the sidebar's width and their labels wrap (never cut)
 _FIT = {"sizing_mode": "stretch_width",
-        "stylesheets": ["label, .bk-input-group label { white-space: normal; "
-                        "overflow-wrap: anywhere; }"]}
+        "stylesheets": ["label, .bk-input-group label, .bk-slider-title { white-space: "
+                        "normal; overflow-wrap: anywhere; }"]}
 
 
 class _Control:
@@ -867,7 +867,7 @@ class Dashboard(pn.viewable.Viewer):
         fut = jobs.view(name, snap, self._view)
         doc.add_timeout_callback(partial(self._mark_busy, job), int(1000 * BUSY_AFTER_S))
         fut.add_done_callback(lambda f: doc.add_next_tick_callback(
-            partial(self._done, job, f)))
+            partial(gate.DRAWS.run, self._done, job, f)))  # one view drawn at a time
 
     def _mark_busy(self, job: dict) -> None:
         if self._pending is not job:
@@ -1420,6 +1420,18 @@ def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
     warm_up(processes=num_procs == 1)
     origins = allow_websocket_origin or [f"{address}:{port}", f"localhost:{port}",
                                          f"127.0.0.1:{port}"]
-    return pn.serve(create_app, port=port, address=address,
+    return pn.serve(application(), port=port, address=address,
                     num_procs=num_procs, websocket_origin=origins, show=show,
-                    liveness=True, title="railmodel", **kwargs)
+                    liveness=True, **kwargs)
+
+
+def application(factory=None) -> dict:
+    """``{"/": Bokeh application}`` of the dashboard for ``pn.serve``: the session
+    factory (``create_app`` unless given) behind :class:`app.gate.SessionGate`, so new
+    sessions' pages are built one at a time."""
+    from panel.io.application import build_applications
+
+    apps = build_applications({"/": factory or create_app}, title="railmodel")
+    apps["/"].gate = gate.SessionGate()
+    apps["/"].add(apps["/"].gate)
+    return apps

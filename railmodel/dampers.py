@@ -261,7 +261,8 @@ def _register():
         (Key("damper.bay_position", "str", "-", "where the per_bay absorber sits in the bay: "
              "midspan (between the sleepers, where rail dampers are clamped) or support (at the "
              "sleeper cross-section)", choices=BAY_POSITIONS,
-             applies_to=("single", "bibloc", "monobloc"), source="issue 12", **g), "midspan"),
+             applies_to=("single", "bibloc", "monobloc"), source="issue 12",
+             relevant_when=(("damper.layout", ("per_bay",)),), **g), "midspan"),
         (Key("damper.direction", "str", "-", "direction the masses move in", choices=DIRECTIONS,
              source="vertical, lateral or both", **g), "both"),
         (Key("damper.point", "str", "-", "where the damper acts: web (centroid height), foot, "

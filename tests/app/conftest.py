@@ -45,7 +45,7 @@ def _free_port() -> int:
 def server():
     """(base URL, list of the Dashboards of the sessions opened so far)."""
     pn = pytest.importorskip("panel")
-    from railmodel.app.main import create_app, warm_up
+    from railmodel.app.main import application, create_app, warm_up
 
     sessions = []
 
@@ -57,7 +57,8 @@ def server():
 
     warm_up()
     port = _free_port()
-    srv = pn.serve(factory, port=port, address="127.0.0.1", threaded=True, show=False,
+    srv = pn.serve(application(factory), port=port, address="127.0.0.1", threaded=True,
+                   show=False,
                    liveness=True, websocket_origin=[f"127.0.0.1:{port}"])
     url = f"http://127.0.0.1:{port}"
     for _ in range(100):

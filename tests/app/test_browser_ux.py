@@ -307,3 +307,31 @@ def test_animation_plays_in_the_page_without_a_round_trip_per_frame(server, page
     assert dash.phase.value == pytest.approx(dash.animator.phase, abs=7.5)
     print(f"animation: {frames} frames, {messages} websocket messages in "
           f"{time.time() - t0:.1f} s (under load)")
+
+
+def test_no_sidebar_label_is_cut_with_every_card_and_law_open(server, page, artifacts):
+    """Issue 13 item 3: sidebar labels wrap, none is cut. Every card open on a track with a
+    Zener pad, a power-law preload and per-bay dampers (their long labels shown): no
+    slider title or widget label of the page is wider than its box (a cut label overflows it)."""
+    open_ready(page, server.url, "?pad.frequency_law=zener&pad.preload_law=power:1.5"
+               "&support.layout=periodic&damper.layout=per_bay")
+    for title in ("Model", "Classical", "Noise", "Dampers", "Wheel"):
+        open_card(page, title)
+    page.locator(".rm-key-damper-bay_position").first.wait_for(state="attached",
+                                                                timeout=30000)
+    time.sleep(1.0)
+    cut = page.evaluate("""() => { const out = [];
+      const visit = (root) => {
+        for (const el of root.querySelectorAll('*')) {
+          if (el.shadowRoot) visit(el.shadowRoot);
+          if (!(el.matches('.bk-slider-title') || el.tagName === 'LABEL')) continue;
+          if (!el.offsetParent || !el.textContent.trim()) continue;
+          if (el.scrollWidth > el.clientWidth + 1) out.push(el.textContent.trim()); } };
+      visit(document); return out; }""")
+    titles = page.evaluate("""() => { let n = 0; const visit = (root) => {
+        for (const el of root.querySelectorAll('*')) { if (el.shadowRoot) visit(el.shadowRoot);
+          if (el.matches('.bk-slider-title') && el.offsetParent) n += 1; } };
+      visit(document); return n; }""")
+    page.locator(".rm-sidebar").screenshot(path=os.path.join(artifacts, "sidebar_all_open.png"))
+    assert titles > 30  # the check saw the open cards' sliders
+    assert cut == []

@@ -1,0 +1,92 @@
+"""New sessions' pages and drawn views one at a time, so a burst of them leaves the event loop free in between.
+
+Bokeh builds a session's document (our ``create_app`` and its Bokeh models) in one
+piece on the server's event loop, and a view's Bokeh figures are built there too.
+When 20 browsers opened the page at once, 20 such pieces were ready together and a
+``/liveness`` request (or another session's slider step) waited behind all of them
+(issue 16: up to 9.6 s; the loop runs every callback that is ready before it looks
+at its sockets again). :class:`SessionGate` is a Bokeh application handler: its
+``on_session_created`` awaits a lock before Bokeh builds the document (waiting
+sessions are not ready work of the loop) and then a short timer (``GAP_S``: the loop
+runs all its other pending work meanwhile, a health check's several read and write
+steps included); its ``modify_document``, which Bokeh calls after ``create_app``,
+releases it. :data:`DRAWS` does the same for the views drawn when results come back
+from the compute processes. So at most one such piece runs between two rounds of
+everything else, and a health check waits for one piece at most. A page build that
+never reaches the release (an exception in another hook) frees the gate after
+``HOLD_MAX_S``.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import weakref
+
+from bokeh.application.handlers.handler import Handler
+
+__all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S"]
+
+#: the gate is released after this long whatever happens (seconds)
+HOLD_MAX_S = 30.0
+#: before each page build the loop is left to its other work for this long (seconds)
+GAP_S = 0.02
+
+
+class SessionGate(Handler):
+    """Lets one session's document be built at a time (add it after the app's handler)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._lock: asyncio.Lock | None = None
+        self._holder = None
+        self.waited = 0  # sessions that found the gate closed (for tests and logs)
+
+    def _the_lock(self) -> asyncio.Lock:
+        if self._lock is None:  # created on the server's loop, at the first session
+            self._lock = asyncio.Lock()
+        return self._lock
+
+    async def on_session_created(self, session_context) -> None:
+        lock = self._the_lock()
+        if lock.locked():
+            self.waited += 1
+        await lock.acquire()
+        token = object()
+        self._holder = token
+        asyncio.get_running_loop().call_later(HOLD_MAX_S, self._release, token)
+        # a timer, not ready work: the loop runs everything else that is pending (other
+        # requests' reads and answers, the sessions' messages) before this page is built
+        await asyncio.sleep(GAP_S)
+
+    def _release(self, token=None) -> None:
+        if self._lock is not None and self._lock.locked() and (
+                token is None or token is self._holder):
+            self._holder = None
+            self._lock.release()
+
+    def modify_document(self, doc) -> None:
+        """Called by Bokeh right after the app built the document: the next may start."""
+        self._release()
+
+
+class LoopGate:
+    """Heavy pieces of event-loop work (a view drawn into a session's page) one at a time
+    across sessions, each after a ``GAP_S`` timer: when many sessions' results arrive
+    together they are drawn one by one with the loop's other work in between, not all in
+    one round of the loop."""
+
+    def __init__(self) -> None:
+        self._locks: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+    async def run(self, fn, *args):
+        loop = asyncio.get_running_loop()
+        lock = self._locks.get(loop)
+        if lock is None:
+            lock = self._locks[loop] = asyncio.Lock()
+        async with lock:
+            await asyncio.sleep(GAP_S)
+            return fn(*args)
+
+
+#: the dashboard's view drawing (app.main.Dashboard._done)
+DRAWS = LoopGate()
