@@ -114,7 +114,7 @@ def bloch_dispersion_plot(sol, bands, ref=None) -> hv.Layout:
                                                 line_width=1)]
         title = ("Bloch Re k, unfolded (k = π/d dotted)" if part == "real"
                  else f"Bloch −Im k; pinned-pinned {pp_text or 'none below 5 kHz'}")
-        panels.append(hv.Overlay(shade + items + marks + extra).opts(
+        panels.append(views.overlay(shade + items + marks + extra, 
             framewise=True, logx=True, logy=True, responsive=True, height=_H,
             legend_position="right", xlabel=F, ylabel=name, title=title))
     return hv.Layout(panels).cols(1)
@@ -147,11 +147,11 @@ def periodic_mobility_plot(results: dict, positions: dict, ref: dict | None = No
             vals.append(db(rr["total"]))
         lo, hi = _extent(vals, log=False)
         pad = 0.1 * max(hi - lo, 1.0)
-        panels.append(hv.Overlay(mag).opts(
+        panels.append(views.overlay(mag, 
             framewise=True, logx=True, responsive=True, height=260, ylim=(lo - pad, hi + pad),
             legend_position="right", xlabel=F, ylabel=mag_name,
             title=f"Mobility, {name}{where}"))
-        panels.append(hv.Overlay(ph).opts(framewise=True, logx=True, responsive=True, height=160,
+        panels.append(views.overlay(ph, framewise=True, logx=True, responsive=True, height=160,
                                           ylim=(-180, 180), show_legend=False, xlabel=F,
                                           ylabel="Phase (deg)", title=""))
     return hv.Layout(panels).cols(1)
@@ -175,7 +175,7 @@ def add_wave_decay(layout: hv.Layout, margins: dict) -> hv.Layout:
                      _el(hv.Scatter, (m["frequency_hz"], m["decay_db_per_m"]), [F], [DRATE],
                          f"wave {wave} (band mean)", color="#ff7f0e", marker="square",
                          size=5, tools=["hover"])]
-            p = hv.Overlay(list(p.values()) + extra).opts(**opts)
+            p = views.overlay(list(p.values()) + extra, **opts)
         out.append(p)
     out += [margin_plot(d, margins[d]) for d in margins]
     return hv.Layout(out).cols(1)
@@ -214,7 +214,7 @@ def margin_plot(direction: str, tables: dict) -> hv.Overlay:
     title = (f"ISO 3095 {direction} margin: fails EN 15461 {len(fails.get('en15461', []))}, "
              f"wave {len(fails.get('wave', []))} of {nb} bands")
     # stretched and ticked as the decay panels beside it (octave labels, third-octave minor)
-    return hv.Overlay(items).opts(framewise=True, logx=True, responsive=True, height=_H,
+    return views.overlay(items, framewise=True, logx=True, responsive=True, height=_H,
                                   ylim=(lo, hi), xlim=(200.0, 6300.0),
                                   **views._log_ticks(200.0, 6300.0),
                                   legend_position="right", xlabel=F,
@@ -248,7 +248,7 @@ def add_wheel_modes(layout: hv.Layout, modes: dict | None, share: dict | None) -
     if modes is not None:
         title += f"; {len(modes['frequency'])} wheel modes (top)"
     opts["title"] = title
-    panels[0] = hv.Overlay(items).opts(**opts)
+    panels[0] = views.overlay(items, **opts)
     return hv.Layout(panels).cols(1)
 
 

@@ -6,6 +6,8 @@ results, drawn dashed) and returns a HoloViews object; none computes physics.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import holoviews as hv
 
@@ -60,17 +62,53 @@ def _styled(key: tuple, make, data, opts: dict):
     return tpl.clone(data)
 
 
-def _el(cls, data, kdims, vdims, label="", **opts):
-    """``cls(data, kdims, vdims, label=label).opts(**opts)``, through the template cache."""
-    return _styled((cls, tuple(kdims), tuple(vdims), label),
-                   lambda: cls([], kdims=list(kdims), vdims=list(vdims), label=label),
-                   data, opts)
+def _el(cls, data, kdims, vdims, label="", datatype=None, **opts):
+    """``cls(data, kdims, vdims, label=label).opts(**opts)``, through the template cache
+    (``datatype``: HoloViews' data interfaces to try, e.g. ``["array"]`` for numbers)."""
+    el = _styled((cls, tuple(kdims), tuple(vdims), label),
+                 lambda: cls([], kdims=list(kdims), vdims=list(vdims), label=label),
+                 data if datatype is None else None, opts)
+    return el if datatype is None else el.clone(data, datatype=datatype)
+
+
+def _frozen(v):
+    """A hashable stand-in of an option value (lists and dicts of hashables)."""
+    if isinstance(v, (list, tuple)):
+        return (type(v).__name__, tuple(_frozen(x) for x in v))
+    if isinstance(v, dict):
+        return ("dict", tuple(sorted((k, _frozen(x)) for k, x in v.items())))
+    return v
+
+
+_OVERLAYS: dict = {}
+
+
+def overlay(items, **opts) -> hv.Overlay:
+    """``hv.Overlay(items).opts(**opts)`` through a template per set of options: ``.opts``
+    on an overlay walks every element's options (about 60 ms for a dispersion panel),
+    a clone of a styled empty overlay keeps its options by id (about 6 ms)."""
+    try:
+        key = _frozen(opts)
+        hash(key)
+    except TypeError:  # an unhashable option value: the plain way
+        return hv.Overlay(items).opts(**opts)
+    tpl = _OVERLAYS.get(key)
+    if tpl is None:
+        if len(_OVERLAYS) > 500:
+            _OVERLAYS.clear()
+        tpl = _OVERLAYS[key] = hv.Overlay([]).opts(**opts)
+    return tpl.clone(items)
+
+
+#: numeric (x, y) data: HoloViews' array interface (the default tries pandas first, twice
+#: the time of a 400-point curve)
+_NUMERIC = ["array"]
 
 
 def _curve(x, y, kdim, vdim, label, color, dashed=False, width=2, dash=None, **extra):
     # round joins: Bokeh's default miter join draws a hair-like spike at every tiny
     # zig-zag (rounding noise) of a nearly flat curve
-    return _el(hv.Curve, (x, y), [kdim], [vdim], label, color=color,
+    return _el(hv.Curve, (x, y), [kdim], [vdim], label, datatype=_NUMERIC, color=color,
                line_dash=dash or ("dashed" if dashed else "solid"), line_join="round",
                line_width=1.5 if dashed else width, tools=["hover"], **extra)
 
@@ -92,6 +130,7 @@ def wave_color(label: str) -> str:
     return _c(str(label).split(":")[0])
 
 
+@functools.lru_cache(maxsize=64)
 def _log_ticks(lo: float, hi: float, minor: bool = True):
     """Octave-centre major ticks (63, 125, 250 ... 8k, labelled) and one-third-octave
     minor ticks between ``lo`` and ``hi`` Hz (HoloViews ``xticks`` and a hook)."""
@@ -168,7 +207,7 @@ def dispersion_plot(w, cuton: dict, ref=None) -> hv.Layout:
             items.append(_el(hv.Labels, (xs * 1.04, ys, [lab for _, lab in sel]),
                              ["Frequency (Hz)", name], ["cut-on"], text_font_size="8pt",
                              text_align="left", text_baseline="top", text_color="#333333"))
-        lines = hv.Overlay(items).opts(framewise=True,
+        lines = overlay(items, framewise=True,
             logx=True, logy=True, responsive=True, height=_H, legend_position="right",
             title=("Real" if part == "real" else "Imaginary") + " wavenumber"
             + (" (cut-ons dotted, named)" if sel else ""))
@@ -225,10 +264,10 @@ def mobility_plot(results: dict, ref: dict | None = None, classical: dict | None
         lo, hi = (float(vals.min()), float(vals.max())) if vals.size else (-200.0, 0.0)
         below = AXIS_BELOW_TOTAL_DB if per_wave else 0.1 * max(hi - lo, 1.0)
         ylim = (lo - below, hi + (10.0 if per_wave else 0.1 * max(hi - lo, 1.0)))
-        panels.append(hv.Overlay(mag).opts(framewise=True, logx=True, responsive=True, height=260,
+        panels.append(overlay(mag, framewise=True, logx=True, responsive=True, height=260,
                                            ylim=ylim, title=f"{quantity.capitalize()}, {name}",
                                            legend_position="right"))
-        panels.append(hv.Overlay(ph).opts(framewise=True, logx=True, responsive=True, height=160,
+        panels.append(overlay(ph, framewise=True, logx=True, responsive=True, height=160,
                                           ylim=(-180, 180), show_legend=False, title=""))
     return hv.Layout(panels).cols(1).opts(shared_axes=False)  # as drawn live (app.main)
 
@@ -283,7 +322,7 @@ def decay_plot(w, tdr: dict, limits: dict, ref=None, measured: dict | None = Non
                                 "Decay rate (dB/m)", REFERENCE if dashed else lab,
                                 wave_color(lab), dashed))
     f = w.frequency
-    per = hv.Overlay(items).opts(framewise=True, logx=True, logy=True, responsive=True,
+    per = overlay(items, framewise=True, logx=True, logy=True, responsive=True,
                                  height=_H, title="Per-wave decay rate −8.686 Im ξ",
                                  legend_position="right", **_log_ticks(f[0], f[-1]))
     panels = [per]
@@ -322,7 +361,7 @@ def decay_plot(w, tdr: dict, limits: dict, ref=None, measured: dict | None = Non
                               f"DR_min{VALUE_SEP}{dmin:.3g} dB/m", "#7f7f7f", width=1.5,
                               dash="dotted"))
         x0, x1 = float(min(fr.min(), np.min(fl))), float(max(fr.max(), np.max(fl)))
-        panels.append(hv.Overlay(its).opts(framewise=True, logx=True, logy=True,
+        panels.append(overlay(its, framewise=True, logx=True, logy=True,
             responsive=True, height=_H, legend_position="right", ylim=ylim,
             yticks=_decade_ticks(*ylim),
             title=f"EN 15461 {direction} decay rate (band mean of accelerance, DR_min "
@@ -363,7 +402,7 @@ def shapes_plot(s: dict, scale: float = 1.0, phase: float = 0.0, ref: dict | Non
         items.append(_el(hv.Path, [(closed(z + k * d[:, 1]), closed(-(y + k * d[:, 0])))],
                          ["x", "y"], [], color=_c(lab), line_width=2, line_join="round"))
         xi = s["xi"][j]
-        panels.append(hv.Overlay(items).opts(framewise=True,
+        panels.append(overlay(items, framewise=True,
             title=f"{lab}: ξ = {xi.real:.3g} {xi.imag:+.3g}i rad/m", width=230, height=250,
             fontsize={"title": "9pt"},
             data_aspect=1, xlabel="z (m)", ylabel="−y (m)", xlim=(-0.12, 0.12),
@@ -430,9 +469,9 @@ def noise_plot(res, ref=None, a_weighted: bool = True, receiver=(7.5, 1.2)) -> h
           for c in waves if present(res.power_db[c])] or [hv.Curve([], "Frequency (Hz)", plab)]
     ticks = _log_ticks(float(f.min()), float(f.max())) if f.size else {}
     return hv.Layout([
-        hv.Overlay(spl).opts(framewise=True, logx=True, responsive=True, height=_H,
+        overlay(spl, framewise=True, logx=True, responsive=True, height=_H,
                              legend_position="right", **ticks,
                              title="Pass-by SPL by component (wheel model: above the plots)"),
-        hv.Overlay(pw).opts(framewise=True, logx=True, responsive=True, height=_H,
+        overlay(pw, framewise=True, logx=True, responsive=True, height=_H,
                             legend_position="right", **ticks,
                             title="Rail sound power per wave")]).cols(1).opts(shared_axes=False)
