@@ -14,7 +14,7 @@ import panel as pn
 from . import guide, safe
 from .help import help_html
 
-__all__ = ["page", "header_items", "help_pane", "version", "CSS", "TABLE_CSS"]
+__all__ = ["page", "header_items", "help_pane", "version", "CSS", "TABLE_CSS", "WRAP_CSS"]
 
 #: page style: sidebar labels wrap instead of being cut; tables of the sidebar and
 #: the Help view readable
@@ -27,6 +27,12 @@ CSS = """
 .rm-header-version { color: #fff; opacity: 0.85; }
 .rm-header-version p { margin: 0; }
 """
+
+
+#: widget labels and slider titles wrap instead of being cut (inside each widget's shadow
+#: root, where the page's CSS does not reach)
+WRAP_CSS = ("label, .bk-input-group label, .bk-slider-title { white-space: normal; "
+            "overflow-wrap: anywhere; }")
 
 
 #: the tables of HTML panes (inside their shadow root, where the page's CSS does not reach)

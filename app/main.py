@@ -93,8 +93,7 @@ def _batched(freeze: bool = False):
 
 #: sidebar controls fill the sidebar's width and their labels wrap (never cut)
 _FIT = {"sizing_mode": "stretch_width",
-        "stylesheets": ["label, .bk-input-group label, .bk-slider-title { white-space: "
-                        "normal; overflow-wrap: anywhere; }"]}
+        "stylesheets": [layout.WRAP_CSS]}
 
 
 class _Control:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import panel as pn
 
-from . import compute, compute_extra, safe
+from . import compute, compute_extra, layout, safe
 
 __all__ = ["LoadPosition", "cnossos_buttons", "KEY"]
 
@@ -30,7 +30,8 @@ class LoadPosition:
         self.state = state
         self.slider = pn.widgets.FloatSlider(
             name="Load (wheel contact) position in the bay, m from a sleeper", start=0.0,
-            end=0.6, step=0.01, value=0.3, width=330, css_classes=["rm-load-position"])
+            end=0.6, step=0.01, value=0.3, width=330, css_classes=["rm-load-position"],
+            stylesheets=[layout.WRAP_CSS])
         # the user's release of the slider; Panel 1.11 also sets value_throttled when the
         # value is set from Python (sync below), which would turn "averaged" into mid-span
         self._syncing = False

@@ -218,8 +218,9 @@ def test_fe_wheel_first_solve_off_the_event_loop_then_from_the_disk_cache(
     page.locator(".card-header", has_text="Noise").first.click()
     assert dash.state.config["noise.wheel_model"] == "rigid"  # the link's
     select(page, "noise.wheel_model", "fe")
-    wait_for(lambda: dash.computing, timeout=30, what="busy indicator")
-    assert "computing" in status(page)
+    # what the user sees, read while the solve runs (about 1-2 s: read after the server's
+    # flag, the status could already be the next one on a loaded machine)
+    wait_for(lambda: "computing" in status(page), timeout=30, what="busy indicator")
     tab(page, "Dispersion")  # the event loop answers while the wheel is solved
     wait_for(lambda: dash.active_view == "Dispersion", timeout=5, what="tab answered")
     show(page, dash, "Noise")

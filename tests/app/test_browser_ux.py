@@ -313,7 +313,7 @@ def test_no_sidebar_label_is_cut_with_every_card_and_law_open(server, page, arti
     """Issue 13 item 3: sidebar labels wrap, none is cut. Every card open on a track with a
     Zener pad, a power-law preload and per-bay dampers (their long labels shown): no
     slider title or widget label of the page is wider than its box (a cut label overflows it)."""
-    open_ready(page, server.url, "?pad.frequency_law=zener&pad.preload_law=power:1.5"
+    open_ready(page, server[0], "?pad.frequency_law=zener&pad.preload_law=power:1.5"
                "&support.layout=periodic&damper.layout=per_bay")
     for title in ("Model", "Classical", "Noise", "Dampers", "Wheel"):
         open_card(page, title)
@@ -332,6 +332,7 @@ def test_no_sidebar_label_is_cut_with_every_card_and_law_open(server, page, arti
         for (const el of root.querySelectorAll('*')) { if (el.shadowRoot) visit(el.shadowRoot);
           if (el.matches('.bk-slider-title') && el.offsetParent) n += 1; } };
       visit(document); return n; }""")
-    page.locator(".rm-sidebar").screenshot(path=os.path.join(artifacts, "sidebar_all_open.png"))
+    page.locator(".rm-key-pad-zener_frequency").first.scroll_into_view_if_needed()
+    page.screenshot(path=os.path.join(artifacts, "sidebar_pad_laws_open.png"))
     assert titles > 30  # the check saw the open cards' sliders
     assert cut == []
