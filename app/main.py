@@ -27,6 +27,8 @@ import holoviews as hv
 import numpy as np
 import panel as pn
 
+from bokeh.core.validation import silence
+from bokeh.core.validation.warnings import EMPTY_LAYOUT
 from panel.io.state import set_curdoc
 
 from railmodel.config import KEYS, PRESETS
@@ -58,6 +60,9 @@ VIEW_NAMES = compute.VIEWS
 _GROUP_ORDER = ("rail", "support", "pads", "ballast", "sleeper", "model", "classical", "noise")
 
 pn.extension(notifications=False)
+# the tabs' holders are empty until the tab is first shown (Dashboard._unshown): on
+# purpose, not a layout mistake for Bokeh's document check to log for every session
+silence(EMPTY_LAYOUT, True)
 _Tick = hv.streams.Stream.define("Tick", tick=0)
 
 _LOG_FORMAT: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
@@ -597,34 +602,43 @@ class Dashboard(pn.viewable.Viewer):
         # issue 9/12 controls (app.periodic_controls); the CNOSSOS buttons join in _build_tools
         self.load_position = periodic_controls.LoadPosition(self.state)
         self.noise_tools = pn.Column(margin=0)
-        self.tabs = pn.Tabs(
-            ("Dispersion", pn.Column(self.cuton_info, self.holders["Dispersion"],
-                                     sizing_mode="stretch_width")),
-            ("Mobility", pn.Column(self.load_position.panel, self.mobility_tools.panel,
-                                   self.holders["Mobility"], sizing_mode="stretch_width")),
-            ("Decay", self.holders["Decay"]),
-            ("Wave shapes", pn.Column(pn.Row(self.shape_freq, self.shape_scale),
-                                      pn.Row(self.animator, self.phase),
-                                      self.shape_info, self.holders["Wave shapes"])),
-            ("Noise", pn.Column(self.noise_info, self.noise_aweight,
-                                pn.Card(self.noise_table, title="Overall dB(A) of every "
-                                        "component (table)", collapsed=True, margin=(2, 5)),
-                                self.noise_tools, self.holders["Noise"],
-                                sizing_mode="stretch_width")),
-            dynamic=False, css_classes=["rm-tabs"], sizing_mode="stretch_width")
+        contents = {
+            "Dispersion": pn.Column(self.cuton_info, self.holders["Dispersion"],
+                                    sizing_mode="stretch_width"),
+            "Mobility": pn.Column(self.load_position.panel, self.mobility_tools.panel,
+                                  self.holders["Mobility"], sizing_mode="stretch_width"),
+            "Decay": self.holders["Decay"],
+            "Wave shapes": pn.Column(pn.Row(self.shape_freq, self.shape_scale),
+                                     pn.Row(self.animator, self.phase),
+                                     self.shape_info, self.holders["Wave shapes"]),
+            "Noise": pn.Column(self.noise_info, self.noise_aweight,
+                               pn.Card(self.noise_table, title="Overall dB(A) of every "
+                                       "component (table)", collapsed=True, margin=(2, 5)),
+                               self.noise_tools, self.holders["Noise"],
+                               sizing_mode="stretch_width")}
         from .tools import TOOLS  # tool tabs after the views: each a Viewer of the state
 
-        # the tool tabs and Help join the page when first shown (a session's first page
-        # carries only what it shows: fewer models to build, send and draw)
         self.tools = {}
-        self._unshown: dict = {}
         for title, tool in TOOLS:
             self.tools[title] = tool(self.state)
-            self._unshown[title] = (pn.Column(sizing_mode="stretch_width", margin=0),
-                                    partial(lambda t: t, self.tools[title]))
-        self._unshown["Help"] = (pn.Column(sizing_mode="stretch_width", margin=0), help_pane)
-        for title, (holder, _) in self._unshown.items():
-            self.tabs.append((title, holder))
+            contents[title] = self.tools[title]
+        contents["Help"] = help_pane
+        # a tab's content joins the page when the tab is first shown (the first page
+        # carries only the first view's: fewer models to build, send and draw); a tab
+        # shown again keeps it (Tabs(dynamic=False))
+        first = VIEW_NAMES[0]
+        self._unshown: dict = {}
+        tabs = []
+        for title, content in contents.items():
+            if title == first:
+                tabs.append((title, content))
+                continue
+            holder = pn.Column(sizing_mode="stretch_width", margin=0)
+            self._unshown[title] = (holder, content if content is help_pane else
+                                    partial(lambda c: c, content))
+            tabs.append((title, holder))
+        self.tabs = pn.Tabs(*tabs, dynamic=False, css_classes=["rm-tabs"],
+                            sizing_mode="stretch_width")
         self.tabs.param.watch(self._tab_changed, "active")
         self.status = pn.pane.HTML(safe.para("Computing the thesis-soft track…"),
                                    css_classes=["rm-status"])

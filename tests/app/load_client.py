@@ -90,6 +90,9 @@ async def session(browser, i: int, url: str, t_end: float, period: float, timeou
         rec["first_view_s"] = time.perf_counter() - t0
         await asyncio.sleep((i % 10) * period / 10)  # the sessions' steps spread out
         typed = page.locator(".rm-typed input").first
+        # the first view can reach the page with its document, before the browser has
+        # laid out the sidebar: the user types once the field is there
+        await typed.wait_for(state="visible", timeout=timeout * 1000)
         k = 0
         while k == 0 or time.time() < t_end:  # at least one step each
             t_next = time.time() + period

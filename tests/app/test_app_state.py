@@ -475,16 +475,16 @@ def test_collapsed_cards_join_the_page_when_opened(dash):
 
 
 def test_first_page_builds_only_what_it_shows(dash):
-    """A session's first page carries the open cards' controls and the five views, not the
-    collapsed cards' controls, the tool tabs or Help (each joins when first shown): fewer
-    models to build on the server's event loop, to send and to draw (issue 13/16)."""
+    """A session's first page carries the open cards' controls and the first view, not the
+    collapsed cards' controls, the other tabs' contents (each joins when first shown):
+    fewer models to build on the server's event loop, to send and to draw (issue 13/16)."""
     built = {n for n, _ in dash.controls.built()}
     open_groups = {g for g, c in dash.cards.items() if not c.collapsed}
     assert built and all(KEYS[n].group in open_groups for n in built)
     assert "damper.mass" not in built and "noise.speed" not in built
     titles = dash.tabs._names
     shown = {}
-    for title in ("Fit", "Study", "Help"):
+    for title in ("Mobility", "Noise", "Fit", "Study", "Help"):
         holder = dash.tabs.objects[titles.index(title)]
         assert list(holder.objects) == []
         dash.tabs.active = titles.index(title)
