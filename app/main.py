@@ -27,6 +27,8 @@ import holoviews as hv
 import numpy as np
 import panel as pn
 
+from bokeh.core.validation import silence
+from bokeh.core.validation.warnings import EMPTY_LAYOUT
 from panel.io.state import set_curdoc
 
 from railmodel.config import KEYS, PRESETS
@@ -35,12 +37,12 @@ from railmodel.io import table_to_csv
 
 from . import (animation, compute, filecheck, inputs, jobs, overlays, periodic_controls,
                periodic_view, points, safe, viewtools, views)
-from . import layout
+from . import gate, layout
 from .layout import help_pane
 from .state import AppState
 from .upload import SizedFileInput
 
-__all__ = ["Dashboard", "create_app", "serve", "MAX_UPLOAD_BYTES", "VIEW_NAMES",
+__all__ = ["Dashboard", "create_app", "application", "serve", "MAX_UPLOAD_BYTES", "VIEW_NAMES",
            "live_sessions", "BUSY_AFTER_S"]
 
 #: uploads larger than this are refused (default; RAILMODEL_MAX_FILE_BYTES sets another)
@@ -58,6 +60,9 @@ VIEW_NAMES = compute.VIEWS
 _GROUP_ORDER = ("rail", "support", "pads", "ballast", "sleeper", "model", "classical", "noise")
 
 pn.extension(notifications=False)
+# the tabs' holders are empty until the tab is first shown (Dashboard._unshown): on
+# purpose, not a layout mistake for Bokeh's document check to log for every session
+silence(EMPTY_LAYOUT, True)
 _Tick = hv.streams.Stream.define("Tick", tick=0)
 
 _LOG_FORMAT: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
@@ -93,8 +98,7 @@ def _batched(freeze: bool = False):
 
 #: sidebar controls fill the sidebar's width and their labels wrap (never cut)
 _FIT = {"sizing_mode": "stretch_width",
-        "stylesheets": ["label, .bk-input-group label { white-space: normal; "
-                        "overflow-wrap: anywhere; }"]}
+        "stylesheets": [layout.WRAP_CSS]}
 
 
 class _Control:
@@ -598,34 +602,43 @@ class Dashboard(pn.viewable.Viewer):
         # issue 9/12 controls (app.periodic_controls); the CNOSSOS buttons join in _build_tools
         self.load_position = periodic_controls.LoadPosition(self.state)
         self.noise_tools = pn.Column(margin=0)
-        self.tabs = pn.Tabs(
-            ("Dispersion", pn.Column(self.cuton_info, self.holders["Dispersion"],
-                                     sizing_mode="stretch_width")),
-            ("Mobility", pn.Column(self.load_position.panel, self.mobility_tools.panel,
-                                   self.holders["Mobility"], sizing_mode="stretch_width")),
-            ("Decay", self.holders["Decay"]),
-            ("Wave shapes", pn.Column(pn.Row(self.shape_freq, self.shape_scale),
-                                      pn.Row(self.animator, self.phase),
-                                      self.shape_info, self.holders["Wave shapes"])),
-            ("Noise", pn.Column(self.noise_info, self.noise_aweight,
-                                pn.Card(self.noise_table, title="Overall dB(A) of every "
-                                        "component (table)", collapsed=True, margin=(2, 5)),
-                                self.noise_tools, self.holders["Noise"],
-                                sizing_mode="stretch_width")),
-            dynamic=False, css_classes=["rm-tabs"], sizing_mode="stretch_width")
+        contents = {
+            "Dispersion": pn.Column(self.cuton_info, self.holders["Dispersion"],
+                                    sizing_mode="stretch_width"),
+            "Mobility": pn.Column(self.load_position.panel, self.mobility_tools.panel,
+                                  self.holders["Mobility"], sizing_mode="stretch_width"),
+            "Decay": self.holders["Decay"],
+            "Wave shapes": pn.Column(pn.Row(self.shape_freq, self.shape_scale),
+                                     pn.Row(self.animator, self.phase),
+                                     self.shape_info, self.holders["Wave shapes"]),
+            "Noise": pn.Column(self.noise_info, self.noise_aweight,
+                               pn.Card(self.noise_table, title="Overall dB(A) of every "
+                                       "component (table)", collapsed=True, margin=(2, 5)),
+                               self.noise_tools, self.holders["Noise"],
+                               sizing_mode="stretch_width")}
         from .tools import TOOLS  # tool tabs after the views: each a Viewer of the state
 
-        # the tool tabs and Help join the page when first shown (a session's first page
-        # carries only what it shows: fewer models to build, send and draw)
         self.tools = {}
-        self._unshown: dict = {}
         for title, tool in TOOLS:
             self.tools[title] = tool(self.state)
-            self._unshown[title] = (pn.Column(sizing_mode="stretch_width", margin=0),
-                                    partial(lambda t: t, self.tools[title]))
-        self._unshown["Help"] = (pn.Column(sizing_mode="stretch_width", margin=0), help_pane)
-        for title, (holder, _) in self._unshown.items():
-            self.tabs.append((title, holder))
+            contents[title] = self.tools[title]
+        contents["Help"] = help_pane
+        # a tab's content joins the page when the tab is first shown (the first page
+        # carries only the first view's: fewer models to build, send and draw); a tab
+        # shown again keeps it (Tabs(dynamic=False))
+        first = VIEW_NAMES[0]
+        self._unshown: dict = {}
+        tabs = []
+        for title, content in contents.items():
+            if title == first:
+                tabs.append((title, content))
+                continue
+            holder = pn.Column(sizing_mode="stretch_width", margin=0)
+            self._unshown[title] = (holder, content if content is help_pane else
+                                    partial(lambda c: c, content))
+            tabs.append((title, holder))
+        self.tabs = pn.Tabs(*tabs, dynamic=False, css_classes=["rm-tabs"],
+                            sizing_mode="stretch_width")
         self.tabs.param.watch(self._tab_changed, "active")
         self.status = pn.pane.HTML(safe.para("Computing the thesis-soft track…"),
                                    css_classes=["rm-status"])
@@ -869,7 +882,7 @@ class Dashboard(pn.viewable.Viewer):
         fut = jobs.view(name, snap, self._view)
         doc.add_timeout_callback(partial(self._mark_busy, job), int(1000 * BUSY_AFTER_S))
         fut.add_done_callback(lambda f: doc.add_next_tick_callback(
-            partial(self._done, job, f)))
+            partial(gate.DRAWS.run, self._done, job, f)))  # one view drawn at a time
 
     def _mark_busy(self, job: dict) -> None:
         if self._pending is not job:
@@ -1439,6 +1452,18 @@ def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
     warm_up(processes=num_procs == 1)
     origins = allow_websocket_origin or [f"{address}:{port}", f"localhost:{port}",
                                          f"127.0.0.1:{port}"]
-    return pn.serve(create_app, port=port, address=address,
+    return pn.serve(application(), port=port, address=address,
                     num_procs=num_procs, websocket_origin=origins, show=show,
-                    liveness=True, title="railmodel", **kwargs)
+                    liveness=True, **kwargs)
+
+
+def application(factory=None) -> dict:
+    """``{"/": Bokeh application}`` of the dashboard for ``pn.serve``: the session
+    factory (``create_app`` unless given) behind :class:`app.gate.SessionGate`, so new
+    sessions' pages are built one at a time."""
+    from panel.io.application import build_applications
+
+    apps = build_applications({"/": factory or create_app}, title="railmodel")
+    apps["/"].gate = gate.SessionGate()
+    apps["/"].add(apps["/"].gate)
+    return apps
