@@ -45,3 +45,22 @@ def test_bench_app_periodic_update_after_pad_change(benchmark, view, preset):
         return dash.view_object(view)
 
     benchmark(step)
+
+
+def test_bench_app_session_page(benchmark):
+    """A new session's page as the server's event loop builds it (issue 16): the Dashboard,
+    the template and their Bokeh models in a fresh document (``create_app`` minus the
+    first view's compute, which runs in a compute process)."""
+    from bokeh.document import Document
+    from panel.io.state import set_curdoc
+
+    from railmodel.app import layout
+
+    def page():
+        doc = Document()
+        with set_curdoc(doc):
+            layout.page(Dashboard()).server_doc(doc)
+        return len(doc.models)
+
+    n = benchmark(page)
+    print(f"\n{n} Bokeh models on the first page")
