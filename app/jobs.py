@@ -5,11 +5,14 @@ run in a small pool of compute **processes** shared by all sessions of a server
 process, so a long computation (a monobloc track's waves, a noise spectrum) holds
 neither the server's event loop nor its GIL: other sessions stay live. Their
 results (frozen dataclasses, dicts of arrays) come back pickled and are drawn into
-HoloViews objects in a **thread** (:func:`threads`), then shown on the event loop.
+HoloViews objects in **one drawing thread** (:func:`draws`: drawing holds the
+interpreter lock, more threads would only take it from the event loop more often),
+then shown on the event loop. The compute processes run ``COMPUTE_NICE`` nicer than
+the server process, so its event loop goes first when the cores are busy.
 
 Settings (environment): ``RAILMODEL_COMPUTE_PROCS`` compute processes (default 2;
 0 computes in threads of the server process, as before), ``RAILMODEL_COMPUTE_THREADS``
-drawing/export threads (default 4). A compute process runs in the server's file
+export threads (and computing ones with 0 processes; default 4). A compute process runs in the server's file
 mode (:func:`railmodel.files.set_server_mode`) with the uploads a job names sent
 along; it follows :func:`app.compute.clear` of the server (cache generation). A
 process that dies (out of memory, killed) fails the jobs it held with a message
@@ -31,14 +34,18 @@ from railmodel.errors import InputError
 
 from . import compute, inputs
 
-__all__ = ["ENV_PROCS", "ENV_THREADS", "threads", "processes", "call", "view", "warm",
+__all__ = ["ENV_PROCS", "ENV_THREADS", "COMPUTE_NICE", "threads", "draws", "processes",
+           "call", "view", "warm",
            "wait_warm", "shutdown", "procs_wanted", "worker_pids", "run", "result"]
 
 ENV_PROCS = "RAILMODEL_COMPUTE_PROCS"
 ENV_THREADS = "RAILMODEL_COMPUTE_THREADS"
+#: compute processes run this much nicer than the server process (its event loop first)
+COMPUTE_NICE = 5
 
 _LOCK = threading.Lock()
 _THREADS: ThreadPoolExecutor | None = None
+_DRAWS: ThreadPoolExecutor | None = None
 _PROCS = None  # the _Pool of this process (a forked server worker starts its own)
 
 
@@ -95,6 +102,12 @@ def _init_worker(server_mode: bool, parent: int | None = None) -> None:
         _watch_parent(parent)
     files.set_server_mode(server_mode)
     compute.picklable()
+    # below the server process: its event loop (pages, health checks, every session's
+    # messages) goes first when the cores are busy; computing is the background work
+    try:
+        os.nice(COMPUTE_NICE)
+    except OSError:  # not allowed here: the same priority
+        pass
 
 
 def _run(fn, args: tuple, generation: int, uploads: dict):
@@ -244,8 +257,21 @@ def result(fn, *args, timeout: float | None = None):
     return call(fn, *args).result(timeout=timeout)
 
 
-def _chain(src: Future, dst: Future, then=None) -> None:
-    """When ``src`` is done: its result (through ``then`` in a thread) into ``dst``."""
+def draws() -> ThreadPoolExecutor:
+    """The one thread of the server process that draws the views' HoloViews objects for
+    every session: drawing is Python work under the interpreter lock, so more threads
+    draw no faster and take the lock from the event loop more often (a health check
+    and every session's messages wait for it)."""
+    global _DRAWS
+    with _LOCK:
+        if _DRAWS is None:
+            _DRAWS = ThreadPoolExecutor(max_workers=1, thread_name_prefix="railmodel-draw")
+        return _DRAWS
+
+
+def _chain(src: Future, dst: Future, then=None, executor=None) -> None:
+    """When ``src`` is done: its result (through ``then`` in a thread of ``executor``,
+    :func:`threads` unless given) into ``dst``."""
     def done(f: Future) -> None:
         exc = f.exception()
         if exc is not None:
@@ -269,22 +295,24 @@ def _chain(src: Future, dst: Future, then=None) -> None:
                     dst.set_result(then(f.result()))
                 except BaseException as e:  # noqa: BLE001 - handed to the caller
                     dst.set_exception(e)
-            threads().submit(step)
+            (executor or threads()).submit(step)
     src.add_done_callback(done)
 
 
-def run(fn, *args, then=None) -> Future:
-    """:func:`call`, then ``then(result)`` in a thread of the server: one Future."""
+def run(fn, *args, then=None, executor=None) -> Future:
+    """:func:`call`, then ``then(result)`` in a thread of the server (of ``executor``,
+    :func:`threads` unless given): one Future."""
     out: Future = Future()
-    _chain(call(fn, *args), out, then)
+    _chain(call(fn, *args), out, then, executor)
     return out
 
 
 def view(name: str, snap: dict, draw) -> Future:
     """The compute results of view ``name`` (:func:`app.compute.view_data`) from a
-    compute process, drawn by ``draw(name, snap, data)`` in a thread: a Future of
-    what ``draw`` returns."""
-    return run(compute.view_data, name, snap, then=lambda data: draw(name, snap, data))
+    compute process, drawn by ``draw(name, snap, data)`` in the drawing thread
+    (:func:`draws`): a Future of what ``draw`` returns."""
+    return run(compute.view_data, name, snap, then=lambda data: draw(name, snap, data),
+               executor=draws())
 
 
 def warm() -> list[Future]:
@@ -329,12 +357,14 @@ def worker_pids() -> list[int]:
 
 def shutdown() -> None:
     """End the compute processes and threads of this process (tests, server exit)."""
-    global _PROCS, _THREADS
+    global _PROCS, _THREADS, _DRAWS
     with _LOCK:
         pool = _PROCS if _PROCS is not None and _PROCS.pid == os.getpid() else None
         _PROCS = None
         th, _THREADS = _THREADS, None
+        dr, _DRAWS = _DRAWS, None
     if pool is not None:
         pool.shutdown(wait=True)
-    if th is not None:
-        th.shutdown(wait=False, cancel_futures=True)
+    for ex in (th, dr):
+        if ex is not None:
+            ex.shutdown(wait=False, cancel_futures=True)

@@ -100,6 +100,22 @@ def test_a_sessions_upload_reaches_the_compute_process(procs):
     assert path != token and open(path, "rb").read() == data
 
 
+def test_compute_processes_run_below_the_server_and_views_draw_in_one_thread(procs):
+    """Issue 16: the server's event loop goes first when the cores are busy (the compute
+    processes are COMPUTE_NICE nicer), and the views are drawn in one thread (more would
+    take the interpreter lock from the event loop more often, drawing no faster)."""
+    mine = os.getpriority(os.PRIO_PROCESS, 0)
+    for w in procs.workers:
+        nice = w.pool.submit(os.getpriority, os.PRIO_PROCESS, 0).result(timeout=120)
+        assert nice == min(mine + jobs.COMPUTE_NICE, 19)
+    assert jobs.draws()._max_workers == 1
+    names = []
+    fut = jobs.view("Dispersion", _snap(), lambda *a: names.append(
+        __import__("threading").current_thread().name))
+    fut.result(timeout=300)
+    assert names and names[0].startswith("railmodel-draw")
+
+
 def test_a_killed_compute_process_fails_its_job_with_a_message_and_the_next_runs(procs):
     snap = _snap()
     for w in procs.workers:  # a pool starts its process with its first job
