@@ -1,21 +1,26 @@
 """Issue 16: a burst of new sessions leaves /liveness answered (app.gate).
 
-A real Panel server with the dashboard's application wrapper (``app.main.application``)
-around a factory that holds the event loop for ``BUILD_S`` per page (as a page build
-does). Eight pages requested at once: without the gate the loop ran all eight builds
-before it read the next request (a health check waited about 8 x BUILD_S); with it, a
-health check waits for one build at most."""
+A real Panel server, in a process of its own as ``railmodel serve`` runs (in this test
+process the other tests' server thread and its sessions' clean-up share the interpreter
+lock), with the dashboard's application wrapper (``app.main.application``) around a
+factory that holds the event loop for ``BUILD_S`` per page (as a page build does). Eight
+pages requested at once: without the gate the loop ran all eight builds before it read
+the next request (a health check waited about 8 x BUILD_S: 7.5 s measured with 0.8 s
+builds); with it, a health check waits for one build at most."""
 
+import os
+import signal
 import socket
+import subprocess
+import sys
+import textwrap
 import threading
 import time
 import urllib.request
 
 import pytest
 
-pn = pytest.importorskip("panel")
-
-from railmodel.app.main import application  # noqa: E402
+pytest.importorskip("panel")
 
 #: the time one page build holds the loop here (seconds)
 BUILD_S = 0.5
@@ -25,28 +30,42 @@ PAGES = 8
 #: a loaded machine and is far below the 8 x BUILD_S without the gate
 LIVENESS_BOUND_S = 3 * BUILD_S
 
+SERVER = textwrap.dedent("""
+    import sys, time
+    import panel as pn
+    from railmodel.app.main import application
 
-def _slow_page():
-    t = time.perf_counter()
-    while time.perf_counter() - t < BUILD_S:  # holds the loop, as building a page does
-        pass
-    return pn.pane.Markdown("page")
+    def slow_page():
+        t = time.perf_counter()
+        while time.perf_counter() - t < {build}:  # holds the loop, as a page build does
+            pass
+        return pn.pane.Markdown("page")
+
+    apps = application(slow_page) if sys.argv[2] == "gate" else {{"/": slow_page}}
+    pn.serve(apps, port=int(sys.argv[1]), address="127.0.0.1", show=False, liveness=True,
+             websocket_origin=["127.0.0.1:" + sys.argv[1]])
+""")
 
 
-def test_a_burst_of_new_sessions_leaves_liveness_answered():
+def _burst(tmp_path, mode: str) -> tuple[dict, list]:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
-    apps = application(_slow_page)
-    srv = pn.serve(apps, port=port, address="127.0.0.1", threaded=True, show=False,
-                   liveness=True, websocket_origin=[f"127.0.0.1:{port}"])
+    script = tmp_path / "server.py"
+    script.write_text(SERVER.format(build=BUILD_S))
+    proc = subprocess.Popen([sys.executable, str(script), str(port), mode],
+                            start_new_session=True, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
     try:
-        for _ in range(100):
+        t0 = time.time()
+        while True:
             try:
                 urllib.request.urlopen(url + "/liveness", timeout=1)
                 break
             except OSError:
+                if time.time() - t0 > 120 or proc.poll() is not None:
+                    raise AssertionError("the test server did not start")
                 time.sleep(0.1)
         status = {}
 
@@ -66,8 +85,21 @@ def test_a_burst_of_new_sessions_leaves_liveness_answered():
             time.sleep(0.05)
         for th in pages:
             th.join(timeout=120)
+        return status, waits
     finally:
-        srv.stop()
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=30)
+
+
+def test_a_burst_of_new_sessions_leaves_liveness_answered(tmp_path):
+    status, waits = _burst(tmp_path, "gate")
     assert status == {i: 200 for i in range(PAGES)}  # every page served
-    assert apps["/"].gate.waited >= 1  # the burst met a closed gate
     assert max(waits) < LIVENESS_BOUND_S, waits
+
+
+def test_without_the_gate_the_health_check_waits_for_the_whole_burst(tmp_path):
+    """The same burst without the gate: the check above can fail (its bound is below
+    what the loop does without the gate)."""
+    status, waits = _burst(tmp_path, "none")
+    assert status == {i: 200 for i in range(PAGES)}
+    assert max(waits) > LIVENESS_BOUND_S, waits

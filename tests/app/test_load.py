@@ -129,14 +129,16 @@ def _check(res: dict) -> None:
     assert res["liveness_worst_s"] < LIVENESS_S
 
 
-XFAIL_LOAD = ("issue 16, /liveness not met on this loaded 2-core machine (load average 10-18): "
-              "the compute runs in processes, but the server's event loop still builds each "
-              "new session's page and first view (Dashboard() ~0.5 s and its Bokeh models "
-              "~0.7 s of CPU, niced, under load). Measured with 20 pages: no cross-talk (20 of "
-              "20 sessions drew their own cut-ons), steps p50 2.1 s / max 28 s, pages opened "
-              "in up to 139 s, first views in up to 337 s, /liveness p50 3 ms but one poll "
-              "failed (> 60 s or refused) while the 20 sessions connected (bound 2 s); server "
-              "RSS with its 2 compute processes 480 MB idle, 885 MB peak")
+XFAIL_LOAD = ("issue 16, /liveness not met on this 2-core machine with the 20 pages' browser on "
+              "it: new sessions' pages and drawn views pass one at a time through app.gate "
+              "and the compute processes run below the server, but some piece of the event "
+              "loop's work still holds a health check for seconds (suspected: Bokeh's own "
+              "answers to the pages' document requests, not gated). Measured idle otherwise, "
+              "two runs: no cross-talk (20 of 20 sessions drew their own cut-ons, 123 and 89 "
+              "steps), pages opened in up to 77 / 75 s and first views in up to 85 / 90 s "
+              "(before the gate 139 s and 337 s), /liveness p50 20 / 5 ms, worst 4.96 / 6.40 s "
+              "(before: one poll over 60 s; bound 2 s); server RSS with its 2 compute "
+              "processes 647 MB idle, 920-933 MB peak")
 
 
 @pytest.mark.slow
