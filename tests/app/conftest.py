@@ -78,3 +78,13 @@ def server():
 def artifacts():
     os.makedirs(ARTIFACTS, exist_ok=True)
     return ARTIFACTS
+
+
+@pytest.fixture
+def dash():
+    """A started dashboard (no browser): the app as a Python object, first view drawn."""
+    from railmodel.app.main import Dashboard
+
+    d = Dashboard()
+    d.start()
+    return d

@@ -22,11 +22,10 @@ SUM_RTOL = 1e-9
 
 
 @pytest.fixture
-def dash():
-    d = Dashboard()
-    d.start()
-    d.tabs.active = VIEW_NAMES.index("Mobility")
-    return d
+def dash(dash):
+    """The conftest's started dashboard with the Mobility tab shown."""
+    dash.tabs.active = VIEW_NAMES.index("Mobility")
+    return dash
 
 
 def read(text):

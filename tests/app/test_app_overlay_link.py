@@ -19,13 +19,6 @@ SAME_RTOL = 1e-12
 EVIL = "soft; <img src=x onerror=alert(1)> \\ pad"
 
 
-@pytest.fixture
-def dash():
-    d = Dashboard()
-    d.start()
-    return d
-
-
 def add(dash, name, **changes):
     """An overlay of the current configuration with ``changes`` (SI), then back."""
     before = dict(dash.state.config)

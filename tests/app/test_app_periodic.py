@@ -31,13 +31,6 @@ PP_EXCESS_DB = 10.0
 LOW_F_HZ, LOW_F_DB = 600.0, 1.0
 
 
-@pytest.fixture
-def dash():
-    d = Dashboard()
-    d.start()
-    return d
-
-
 def periodic(dash, preset=None):
     if preset:
         dash.preset.value = preset

@@ -8,7 +8,7 @@ import pytest
 
 from railmodel import cli
 from railmodel.app import compute, compute_extra
-from railmodel.app.main import Dashboard, VIEW_NAMES
+from railmodel.app.main import VIEW_NAMES
 
 #: the table prints 4 significant digits (``:.4g``): a value read back is within half
 #: a unit of the 4th digit
@@ -16,11 +16,10 @@ PRINT_RTOL = 5e-4
 
 
 @pytest.fixture
-def dash():
-    d = Dashboard()
-    d.start()
-    d.tabs.active = VIEW_NAMES.index("Dispersion")
-    return d
+def dash(dash):
+    """The conftest's started dashboard with the Dispersion tab shown."""
+    dash.tabs.active = VIEW_NAMES.index("Dispersion")
+    return dash
 
 
 def rows(html):

@@ -25,13 +25,6 @@ EIG_RTOL = 1e-9
 CSV_RTOL = 1e-9
 
 
-@pytest.fixture
-def dash():
-    d = Dashboard()
-    d.start()
-    return d
-
-
 def plotted_cutons(dash) -> dict:
     """Cut-on markers (VLine x) of the drawn dispersion plot."""
     layout = dash.view_object("Dispersion")

@@ -20,13 +20,6 @@ SAME_RTOL = 1e-12
 KIND_RTOL = 1e-12
 
 
-@pytest.fixture
-def dash():
-    d = Dashboard()
-    d.start()
-    return d
-
-
 def curves(dash, view="Mobility"):
     """{panel title: {label: y values}} of a view as drawn."""
     out = {}
