@@ -14,7 +14,11 @@ releases it. :data:`DRAWS` does the same for the views drawn when results come b
 from the compute processes. So at most one such piece runs between two rounds of
 everything else, and a health check waits for one piece at most. A page build that
 never reaches the release (an exception in another hook) frees the gate after
-``HOLD_MAX_S``.
+``HOLD_MAX_S``. Bokeh 3.10 and newer build a session's document in a worker thread
+(the loop stays free during the build itself, but the builds still share the
+interpreter lock with it): the gate then lets one build run at a time, and its release,
+called in that thread, is handed to the loop (an ``asyncio.Lock`` is not thread-safe:
+released from another thread, its next waiter would sleep until the loop next woke).
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ class SessionGate(Handler):
     def __init__(self) -> None:
         super().__init__()
         self._lock: asyncio.Lock | None = None
+        self._loop: asyncio.AbstractEventLoop | None = None
         self._holder = None
         self.waited = 0  # sessions that found the gate closed (for tests and logs)
 
@@ -51,6 +56,7 @@ class SessionGate(Handler):
         if lock.locked():
             self.waited += 1
         await lock.acquire()
+        self._loop = asyncio.get_running_loop()
         token = object()
         self._holder = token
         asyncio.get_running_loop().call_later(HOLD_MAX_S, self._release, token)
@@ -59,14 +65,26 @@ class SessionGate(Handler):
         await asyncio.sleep(GAP_S)
 
     def _release(self, token=None) -> None:
+        loop = self._loop
+        if loop is not None and not _running_on(loop):  # Bokeh's build thread
+            loop.call_soon_threadsafe(self._release, token)
+            return
         if self._lock is not None and self._lock.locked() and (
                 token is None or token is self._holder):
             self._holder = None
             self._lock.release()
 
     def modify_document(self, doc) -> None:
-        """Called by Bokeh right after the app built the document: the next may start."""
-        self._release()
+        """Called by Bokeh right after the app built the document (on the loop, or in
+        Bokeh's build thread): the next may start."""
+        self._release(self._holder)
+
+
+def _running_on(loop) -> bool:
+    try:
+        return asyncio.get_running_loop() is loop
+    except RuntimeError:  # no loop runs in this thread
+        return False
 
 
 class LoopGate:

@@ -6,8 +6,12 @@ lock), with the dashboard's application wrapper (``app.main.application``) aroun
 factory that holds the event loop for ``BUILD_S`` per page (as a page build does). Eight
 pages requested at once: without the gate the loop ran all eight builds before it read
 the next request (a health check waited about 8 x BUILD_S: 7.5 s measured with 0.8 s
-builds); with it, a health check waits for one build at most."""
+builds); with it, a health check waits for one build at most. Bokeh 3.10 and newer build
+documents in a worker thread (the loop is free during a build even without the gate):
+the server says where its pages were built, and the check without the gate asserts the
+stall only where builds hold the loop."""
 
+import asyncio
 import os
 import signal
 import socket
@@ -21,6 +25,7 @@ import urllib.request
 import pytest
 
 pytest.importorskip("panel")
+import bokeh  # noqa: E402
 
 #: the time one page build holds the loop here (seconds)
 BUILD_S = 0.5
@@ -31,11 +36,14 @@ PAGES = 8
 LIVENESS_BOUND_S = 3 * BUILD_S
 
 SERVER = textwrap.dedent("""
-    import sys, time
+    import sys, threading, time
     import panel as pn
     from railmodel.app.main import application
 
     def slow_page():
+        where = "loop" if threading.current_thread() is threading.main_thread() else "worker"
+        with open(sys.argv[3], "a") as f:  # where Bokeh builds the page
+            f.write(where + "\\n")
         t = time.perf_counter()
         while time.perf_counter() - t < {build}:  # holds the loop, as a page build does
             pass
@@ -47,13 +55,14 @@ SERVER = textwrap.dedent("""
 """)
 
 
-def _burst(tmp_path, mode: str) -> tuple[dict, list]:
+def _burst(tmp_path, mode: str) -> tuple[dict, list, set]:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     script = tmp_path / "server.py"
     script.write_text(SERVER.format(build=BUILD_S))
-    proc = subprocess.Popen([sys.executable, str(script), str(port), mode],
+    built = tmp_path / "built.txt"
+    proc = subprocess.Popen([sys.executable, str(script), str(port), mode, str(built)],
                             start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
@@ -85,21 +94,56 @@ def _burst(tmp_path, mode: str) -> tuple[dict, list]:
             time.sleep(0.05)
         for th in pages:
             th.join(timeout=120)
-        return status, waits
+        return status, waits, set(built.read_text().split())
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=30)
 
 
 def test_a_burst_of_new_sessions_leaves_liveness_answered(tmp_path):
-    status, waits = _burst(tmp_path, "gate")
+    status, waits, _ = _burst(tmp_path, "gate")
     assert status == {i: 200 for i in range(PAGES)}  # every page served
     assert max(waits) < LIVENESS_BOUND_S, waits
 
 
 def test_without_the_gate_the_health_check_waits_for_the_whole_burst(tmp_path):
     """The same burst without the gate: the check above can fail (its bound is below
-    what the loop does without the gate)."""
-    status, waits = _burst(tmp_path, "none")
+    what the loop does without the gate) where Bokeh builds pages on the loop."""
+    status, waits, built = _burst(tmp_path, "none")
     assert status == {i: 200 for i in range(PAGES)}
+    if built == {"worker"}:
+        pytest.skip(f"this Bokeh ({bokeh.__version__}) builds pages in a worker thread: "
+                    f"without the gate the loop is free during builds (worst health check "
+                    f"{max(waits):.2f} s); the gate's release from that thread is tested apart")
+    assert built == {"loop"}, built
     assert max(waits) > LIVENESS_BOUND_S, waits
+
+
+def test_a_release_from_the_build_thread_lets_the_next_page_start_at_once():
+    """Bokeh 3.10+ calls the gate's release (``modify_document``) in its build thread: the
+    next waiting page must start within a few ms, not when the loop next wakes (an
+    asyncio.Lock released from another thread wakes nobody: here that would be the
+    ``HOLD_MAX_S`` timer, 30 s later)."""
+    from railmodel.app.gate import HOLD_MAX_S, SessionGate
+
+    gate = SessionGate()
+
+    async def journey():
+        await gate.on_session_created(None)  # the first page holds the gate
+        second = asyncio.create_task(gate.on_session_created(None))
+        await asyncio.sleep(0.05)
+        assert not second.done()  # it waits for the first page's build
+        # the first build ends in Bokeh's thread while the loop sleeps in its selector
+        # (nothing else is due before the HOLD_MAX_S timer)
+        build = threading.Timer(0.2, gate.modify_document, args=(None,))
+        t0 = time.perf_counter()
+        build.start()
+        try:
+            await asyncio.wait_for(second, timeout=HOLD_MAX_S / 3)
+        finally:
+            build.join()
+        return time.perf_counter() - t0 - 0.2
+
+    started = asyncio.run(journey())
+    # the second page's own GAP_S timer included; 1 s leaves room for a loaded machine
+    assert started < 1.0, started
