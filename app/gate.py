@@ -24,11 +24,12 @@ released from another thread, its next waiter would sleep until the loop next wo
 from __future__ import annotations
 
 import asyncio
+import threading
 import weakref
 
 from bokeh.application.handlers.handler import Handler
 
-__all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S"]
+__all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S", "build_off_the_loop"]
 
 #: the gate is released after this long whatever happens (seconds)
 HOLD_MAX_S = 30.0
@@ -45,6 +46,8 @@ class SessionGate(Handler):
         self._loop: asyncio.AbstractEventLoop | None = None
         self._holder = None
         self.waited = 0  # sessions that found the gate closed (for tests and logs)
+        #: builds a session's document in a worker thread (``build_off_the_loop``), or None
+        self.build = None
 
     def _the_lock(self) -> asyncio.Lock:
         if self._lock is None:  # created on the server's loop, at the first session
@@ -63,6 +66,10 @@ class SessionGate(Handler):
         # a timer, not ready work: the loop runs everything else that is pending (other
         # requests' reads and answers, the sessions' messages) before this page is built
         await asyncio.sleep(GAP_S)
+        if self.build is not None and session_context is not None:
+            doc = session_context._document
+            await asyncio.to_thread(self.build, doc)
+            _claim(doc)  # the session's later work runs on the loop thread
 
     def _release(self, token=None) -> None:
         loop = self._loop
@@ -78,6 +85,43 @@ class SessionGate(Handler):
         """Called by Bokeh right after the app built the document (on the loop, or in
         Bokeh's build thread): the next may start."""
         self._release(self._holder)
+
+
+def build_off_the_loop(app, session_gate: SessionGate) -> None:
+    """Have ``app`` (a Panel application with ``session_gate`` among its handlers) build
+    each session's document in a worker thread inside the gate, as Bokeh 3.10 and newer do
+    themselves: the loop answers health checks and other sessions during a build (they
+    share the interpreter lock with it, which Python hands over every few ms), and one
+    document is built at a time. Bokeh's own call of ``initialize_document`` afterwards
+    finds the document built and returns; if the build in the thread failed, that call
+    builds it on the loop as before."""
+    built: "weakref.WeakSet" = weakref.WeakSet()
+    base = type(app)
+
+    class OffTheLoop(base):
+        def initialize_document(self, doc):
+            if doc in built:
+                built.discard(doc)
+                return
+            base.initialize_document(self, doc)
+
+    def build(doc) -> None:
+        base.initialize_document(app, doc)
+        built.add(doc)
+
+    app.__class__ = OffTheLoop
+    session_gate.build = build
+
+
+def _claim(doc) -> None:
+    """Panel records the thread that built a document and treats changes from any other
+    thread as threaded (held and dispatched later): after a build in a worker thread the
+    document belongs to the loop's thread again."""
+    from panel.io.state import state
+
+    owners = getattr(state, "_thread_id_", None)
+    if owners is not None and doc in owners:
+        owners[doc] = threading.get_ident()
 
 
 def _running_on(loop) -> bool:

@@ -1466,4 +1466,5 @@ def application(factory=None) -> dict:
     apps = build_applications({"/": factory or create_app}, title="railmodel")
     apps["/"].gate = gate.SessionGate()
     apps["/"].add(apps["/"].gate)
+    gate.build_off_the_loop(apps["/"], apps["/"].gate)
     return apps

@@ -101,8 +101,10 @@ def _burst(tmp_path, mode: str) -> tuple[dict, list, set]:
 
 
 def test_a_burst_of_new_sessions_leaves_liveness_answered(tmp_path):
-    status, waits, _ = _burst(tmp_path, "gate")
+    status, waits, built = _burst(tmp_path, "gate")
     assert status == {i: 200 for i in range(PAGES)}  # every page served
+    assert built == {"worker"}  # app.gate.build_off_the_loop, whatever the Bokeh
+    print(f"worst health check {max(waits):.3f} s")
     assert max(waits) < LIVENESS_BOUND_S, waits
 
 
@@ -144,6 +146,10 @@ def test_a_release_from_the_build_thread_lets_the_next_page_start_at_once():
             build.join()
         return time.perf_counter() - t0 - 0.2
 
-    started = asyncio.run(journey())
+    out = []  # in a thread of its own: the browser tests leave a loop running in this one
+    runner = threading.Thread(target=lambda: out.append(asyncio.run(journey())))
+    runner.start()
+    runner.join(timeout=HOLD_MAX_S + 10)
+    started, = out
     # the second page's own GAP_S timer included; 1 s leaves room for a loaded machine
     assert started < 1.0, started
