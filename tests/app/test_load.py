@@ -130,15 +130,15 @@ def _check(res: dict) -> None:
 
 
 XFAIL_LOAD = ("issue 16, /liveness not met on this 2-core machine with the 20 pages' browser on "
-              "it: new sessions' pages and drawn views pass one at a time through app.gate "
-              "and the compute processes run below the server, but some piece of the event "
-              "loop's work still holds a health check for seconds (suspected: Bokeh's own "
-              "answers to the pages' document requests, not gated). Measured idle otherwise, "
-              "two runs: no cross-talk (20 of 20 sessions drew their own cut-ons, 123 and 89 "
-              "steps), pages opened in up to 77 / 75 s and first views in up to 85 / 90 s "
-              "(before the gate 139 s and 337 s), /liveness p50 20 / 5 ms, worst 4.96 / 6.40 s "
-              "(before: one poll over 60 s; bound 2 s); server RSS with its 2 compute "
-              "processes 647 MB idle, 920-933 MB peak")
+              "it: new sessions' pages are built one at a time in a worker thread and drawn "
+              "views pass one at a time through app.gate, but single pieces of the event "
+              "loop's work still take seconds under this load (measured with a log of loop "
+              "callbacks over 0.15 s: a view drawn into its page up to 2.4 s, Bokeh's answer "
+              "to a page's document request up to 2.5 s). Measured idle otherwise: no "
+              "cross-talk (20 of 20 sessions drew their own cut-ons, 308 steps), pages opened "
+              "in up to 65 s, first views in up to 74 s, /liveness p50 62 ms, worst 3.03 s "
+              "(pages built on the loop: 3.8-6.4 s; before the gate one poll over 60 s; bound "
+              "2 s); server RSS with its 2 compute processes 646 MB idle, 944 MB peak")
 
 
 @pytest.mark.slow
