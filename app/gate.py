@@ -14,11 +14,14 @@ releases it. :data:`DRAWS` does the same for the views drawn when results come b
 from the compute processes. So at most one such piece runs between two rounds of
 everything else, and a health check waits for one piece at most. A page build that
 never reaches the release (an exception in another hook) frees the gate after
-``HOLD_MAX_S``. Bokeh 3.10 and newer build a session's document in a worker thread
-(the loop stays free during the build itself, but the builds still share the
-interpreter lock with it): the gate then lets one build run at a time, and its release,
-called in that thread, is handed to the loop (an ``asyncio.Lock`` is not thread-safe:
-released from another thread, its next waiter would sleep until the loop next woke).
+``HOLD_MAX_S``.
+
+The build itself runs in a worker thread inside the gate (:func:`build_off_the_loop`,
+what Bokeh 3.10 and newer do themselves): the loop answers health checks and the other
+sessions while a page is built (the build shares the interpreter lock with it, which
+Python hands over every few ms). The gate's release, called in that thread, is handed
+to the loop: an ``asyncio.Lock`` is not thread-safe, and released from another thread
+its next waiter would sleep until the loop next woke.
 """
 
 from __future__ import annotations
@@ -106,7 +109,11 @@ def build_off_the_loop(app, session_gate: SessionGate) -> None:
             base.initialize_document(self, doc)
 
     def build(doc) -> None:
-        base.initialize_document(app, doc)
+        try:
+            base.initialize_document(app, doc)
+        except BaseException:
+            doc.clear()  # built again on the loop from an empty document
+            raise
         built.add(doc)
 
     app.__class__ = OffTheLoop

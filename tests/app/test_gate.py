@@ -153,3 +153,32 @@ def test_a_release_from_the_build_thread_lets_the_next_page_start_at_once():
     started, = out
     # the second page's own GAP_S timer included; 1 s leaves room for a loaded machine
     assert started < 1.0, started
+
+
+def test_a_page_built_in_the_thread_is_not_built_again_by_bokeh():
+    """``build_off_the_loop``: Bokeh's own ``initialize_document`` after the gate's build
+    in a worker thread leaves the document as built (one call of the factory, same
+    roots); a document the gate did not build is built by that call as before."""
+    import panel as pn
+    from bokeh.document import Document
+
+    from railmodel.app.main import application
+
+    calls = []
+
+    def page():
+        calls.append(threading.current_thread().name)
+        return pn.pane.Markdown("page")
+
+    app = application(page)["/"]
+    doc = Document()
+    builder = threading.Thread(target=app.gate.build, args=(doc,), name="page-builder")
+    builder.start()
+    builder.join(timeout=60)
+    roots = list(doc.roots)
+    assert calls == ["page-builder"] and roots
+    app.initialize_document(doc)  # Bokeh's call, on the loop (3.9) or its thread (3.10)
+    assert calls == ["page-builder"] and list(doc.roots) == roots
+    other = Document()
+    app.initialize_document(other)  # not through the gate: built here
+    assert calls == ["page-builder", threading.current_thread().name] and other.roots
