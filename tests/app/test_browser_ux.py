@@ -109,10 +109,13 @@ def test_choose_contact_point_and_quantity_then_move_the_contact_offset(server, 
     for _ in range(40):
         handle.press("ArrowRight")
     wait_for(lambda: dash.state.config["noise.contact_offset"] > 0.0075)
-    settled(dash, "Mobility")
+    # the drawn curve is the one of the offset the session holds once the key presses
+    # have all arrived (some may still be on their way when the threshold is passed: a
+    # curve taken then was drawn over by the last presses' and never seen)
+    wait_for(lambda: dash._pending is None and has_curve(page, col, contact_curve()),
+             timeout=120, what="moved contact receptance")
     after = contact_curve()
     assert np.max(np.abs(after - before)) > 0.05  # dB: the contact moved
-    wait_for(lambda: has_curve(page, col, after), what="moved contact receptance")
     q = urllib.parse.parse_qs(urllib.parse.urlparse(page.url).query)
     assert q["quantity"] == ["receptance"] and "y@contact" in q["points"][0]
     page.screenshot(path=os.path.join(artifacts, "ux_mobility_contact.png"))
