@@ -879,7 +879,7 @@ class Dashboard(pn.viewable.Viewer):
             job = {"name": name, "t0": time.perf_counter(), "doc": doc}
             self._pending = job
         # the solver in a compute process (no GIL shared with the server), drawn in a thread
-        fut = jobs.view(name, snap, self._view)
+        fut = jobs.view(name, snap, self._draw)
         doc.add_timeout_callback(partial(self._mark_busy, job), int(1000 * BUSY_AFTER_S))
         fut.add_done_callback(lambda f: doc.add_next_tick_callback(
             partial(gate.DRAWS.run, self._done, job, f)))  # one view drawn at a time
@@ -906,8 +906,8 @@ class Dashboard(pn.viewable.Viewer):
             if exc is not None:
                 self._failed(name, exc)
             elif name == self.active_view and not again:
-                obj, texts = fut.result()
-                self._finish(name, obj, texts, job["t0"])
+                obj, texts, plan = fut.result()
+                self._finish(name, obj, texts, job["t0"], plan)
             if again or self.active_view in self._stale:
                 self._refresh()
             elif exc is None and name != self.active_view:
@@ -928,10 +928,10 @@ class Dashboard(pn.viewable.Viewer):
             self.status.object = safe.warning(f"{name} could not be computed: {exc} "
                                               "(last good results kept)")
 
-    def _finish(self, name: str, obj, texts: dict, t0: float) -> None:
+    def _finish(self, name: str, obj, texts: dict, t0: float, plan=None) -> None:
         self._apply_texts(texts)
         with self.axis_lock.kept(self.panes[name]):  # "Lock axes": ranges kept
-            self._show(name, obj)
+            self._show(name, obj, plan)
         if name == "Wave shapes":  # the browser animates these sources
             animation.tag_sources(self.panes[name])
             self.animator.shapes_changed()
@@ -956,13 +956,28 @@ class Dashboard(pn.viewable.Viewer):
                            (p.values() if isinstance(p, hv.Overlay) else [p]))
                      for p in obj.values())
 
-    def _show(self, name: str, obj) -> None:
+    def _draw(self, name: str, snap: dict, data: dict):
+        """In the drawing thread (:func:`app.jobs.draws`): the view (:meth:`_view`) and,
+        when its structure is the drawn one, the plan of its in-place update
+        (:meth:`_fast_plan`), so the event loop only applies it."""
+        obj, texts = self._view(name, snap, data)
+        plan = None
+        if self._drawn_alike(name, obj):
+            plan = self._fast_plan(name, obj)
+        return obj, texts, plan
+
+    def _drawn_alike(self, name: str, obj) -> bool:
+        return (obj is not None and self._signature(obj) == self._sigs.get(name)
+                and self.panes[name].object is not None)
+
+    def _show(self, name: str, obj, plan=None) -> None:
         """Draw a view: new data go into the existing Bokeh figures when the structure
-        is unchanged (one DynamicMap per panel, driven by a stream), else rebuild."""
+        is unchanged (one DynamicMap per panel, driven by a stream), else rebuild;
+        ``plan``: the in-place update planned in the drawing thread, if any."""
         sig = self._signature(obj)
         self._current[name] = obj
-        if obj is not None and sig == self._sigs.get(name) and self.panes[name].object is not None:
-            if not self._fast_update(name, obj):
+        if self._drawn_alike(name, obj):
+            if not self._fast_update(name, obj, plan):
                 with _batched(freeze=True):  # all panels of the view at once
                     self._streams[name].event(tick=self._streams[name].tick + 1)
             return
@@ -978,15 +993,39 @@ class Dashboard(pn.viewable.Viewer):
                  for i in range(len(obj))]
         self.panes[name].object = hv.Layout(dmaps).cols(cols).opts(shared_axes=False)
 
-    def _fast_update(self, name: str, obj) -> bool:
-        """New data straight into the drawn Bokeh sources, ranges, titles and markers.
+    def _fast_update(self, name: str, obj, plan=None) -> bool:
+        """New data straight into the drawn Bokeh sources, ranges, titles and markers
+        (``plan``: :meth:`_fast_plan` of ``obj``, made in the drawing thread; used if the
+        figures it was made for are still the drawn ones, else planned here). False:
+        not possible, the caller redraws through HoloViews."""
+        pane = self.panes[name]
+        drawn = self._drawn_plots(pane)
+        if plan is None or len(plan[0]) != len(drawn) or any(
+                a is not b for a, b in zip(plan[0], drawn)):
+            plan = self._fast_plan(name, obj)
+        if plan[1] is None:
+            return False
+        with _batched():
+            for todo in plan[1]:
+                for model, attr, value in todo:
+                    setattr(model, attr, value)
+        return True
+
+    @staticmethod
+    def _drawn_plots(pane) -> tuple:
+        """A pane's drawn HoloViews plots (a plan is made for them)."""
+        return tuple(p[0] for p in list(pane._plots.values()))
+
+    def _fast_plan(self, name: str, obj):
+        """(drawn plots, model updates that put ``obj``'s data into them, or None if that
+        is not possible). Reads the figures only (so it can run in the drawing thread).
 
         Same structure as drawn (checked by the caller's signature): each element's
         data come from its HoloViews plot's own ``get_data`` (so columns, hover
         fields and log handling are HoloViews'), the axis ranges follow the data
         with HoloViews' default padding (framewise), explicit limits are kept.
         No new Bokeh models, so no document recompute: this is what keeps a slider
-        step fast. Anything unexpected returns False and the caller redraws through
+        step fast. Anything unexpected gives no updates and the caller redraws through
         HoloViews (the DynamicMap stream).
         """
         from bokeh.core.properties import value
@@ -995,36 +1034,37 @@ class Dashboard(pn.viewable.Viewer):
         from holoviews.plotting.bokeh.element import OverlayPlot
 
         pane = self.panes[name]
+        drawn = self._drawn_plots(pane)
         try:
             plots = list(pane._plots.values())
             if len(plots) != 1:
-                return False
+                return drawn, None
             overlays = plots[0][0].traverse(lambda p: p, [OverlayPlot])
             panels = list(obj.values())
             if len(overlays) != len(panels):
-                return False
+                return drawn, None
             updates = []
             for op, ov in zip(overlays, panels):
                 items = list(ov.values()) if isinstance(ov, hv.Overlay) else [ov]
                 subs = list(op.subplots.values())
                 if len(subs) != len(items):
-                    return False
+                    return drawn, None
                 opts = hv.Store.lookup_options("bokeh", ov, "plot").kwargs
                 xs, ys, todo = [], [], []
                 for sp, el in zip(subs, items):
                     if isinstance(el, (hv.VLine, hv.HLine)):
                         glyph = sp.handles.get("glyph")
                         if glyph is None or not hasattr(glyph, "location"):
-                            return False
+                            return drawn, None
                         todo.append((glyph, "location", float(el.data)))
                         (xs if isinstance(el, hv.VLine) else ys).append(float(el.data))
                         continue
                     src = sp.handles.get("source")
                     if src is None:
-                        return False
+                        return drawn, None
                     data = sp.get_data(el, {}, {})[0]
                     if set(data) != set(src.data):
-                        return False
+                        return drawn, None
                     todo.append((src, "data", data))
                     if isinstance(el, hv.Path):
                         xs.extend(np.concatenate(data["xs"]) if data["xs"] else [])
@@ -1040,7 +1080,11 @@ class Dashboard(pn.viewable.Viewer):
                 # legend labels carry values ("rail: 85.3 dB(A)", "DR_min: 0.11 dB/m")
                 renderers = {id(sp.handles.get("glyph_renderer")): el.label
                              for sp, el in zip(subs, items) if el.label}
-                for leg in plot.select({"type": Legend}):
+                # the legends sit in the plot's panels (plot.select walked every model of
+                # the figure: more than half of a slider step's update)
+                legends = [m for m in (*plot.center, *plot.above, *plot.below, *plot.left,
+                                       *plot.right) if isinstance(m, Legend)]
+                for leg in legends:
                     for it in leg.items:
                         new = next((renderers[id(r)] for r in it.renderers
                                     if id(r) in renderers), None)
@@ -1062,7 +1106,7 @@ class Dashboard(pn.viewable.Viewer):
                     rng = op.handles.get(axis)
                     if lim is not None:  # explicit limits of the new view (framewise)
                         if rng is None:
-                            return False
+                            return drawn, None
                         todo.append((rng, "start", float(lim[0])))
                         todo.append((rng, "end", float(lim[1])))
                         continue
@@ -1076,17 +1120,13 @@ class Dashboard(pn.viewable.Viewer):
                     lo, hi = range_pad(lo, hi, p, log)
                     rng = op.handles.get(axis)
                     if rng is None:
-                        return False
+                        return drawn, None
                     todo.append((rng, "start", float(lo)))
                     todo.append((rng, "end", float(hi)))
                 updates.append(todo)
         except Exception:
-            return False
-        with _batched():
-            for todo in updates:
-                for model, attr, value in todo:
-                    setattr(model, attr, value)
-        return True
+            return drawn, None
+        return drawn, updates
 
     def _panel_item(self, name: str, i: int, tick: int = 0):
         return self._current[name].values()[i]  # overlays carry framewise=True (views)
