@@ -20,6 +20,7 @@ into files the solver's readers open (uploads as private temporary copies).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import re
@@ -122,13 +123,20 @@ def register_upload(data: bytes, name: str, field: str) -> str:
 def file_keys() -> list[str]:
     """Text keys that can hold a file: free text whose doc says file/CSV/path, or a key
     with built-in names whose doc offers a path in their place."""
+    return list(_file_keys())
+
+
+@functools.cache
+def _file_keys() -> tuple[str, ...]:
+    """:func:`file_keys`, once (the key table is fixed; every config change asked for
+    it once per key)."""
     def names_a_file(m) -> bool:
         doc = m.doc.lower()
         if m.choices:  # a built-in name, or a file in its place ("... or a CSV path")
             return "path" in doc
         return "file" in doc or "csv" in doc or "path" in doc
 
-    return [k for k, m in KEYS.items() if m.kind in ("str", "str?") and names_a_file(m)]
+    return tuple(k for k, m in KEYS.items() if m.kind in ("str", "str?") and names_a_file(m))
 
 
 def _builtin(key: str, value) -> bool:
@@ -143,7 +151,7 @@ def _builtin(key: str, value) -> bool:
 
 def is_file_value(key: str, value) -> bool:
     """Whether ``value`` of ``key`` names a file (not a built-in name or none)."""
-    return key in KEYS and key in file_keys() and not _builtin(key, value)
+    return key in KEYS and key in _file_keys() and not _builtin(key, value)
 
 
 def _allowed(key: str) -> str:
