@@ -130,15 +130,17 @@ def _check(res: dict) -> None:
 
 
 XFAIL_LOAD = ("issue 16, /liveness not met on this 2-core machine with the 20 pages' browser on "
-              "it: new sessions' pages are built one at a time in a worker thread and drawn "
-              "views pass one at a time through app.gate, but single pieces of the event "
-              "loop's work still take seconds under this load (measured with a log of loop "
-              "callbacks over 0.15 s: a view drawn into its page up to 2.4 s, Bokeh's answer "
-              "to a page's document request up to 2.5 s). Measured idle otherwise: no "
-              "cross-talk (20 of 20 sessions drew their own cut-ons, 308 steps), pages opened "
-              "in up to 65 s, first views in up to 74 s, /liveness p50 62 ms, worst 3.03 s "
-              "(pages built on the loop: 3.8-6.4 s; before the gate one poll over 60 s; bound "
-              "2 s); server RSS with its 2 compute processes 646 MB idle, 944 MB peak")
+              "it: new sessions' pages are built one at a time in a worker thread, drawn "
+              "views are planned in the drawing thread and applied on the loop one at a time "
+              "(app.gate), but single pieces of the loop's work still take seconds under this "
+              "load (a log of loop callbacks over 0.15 s: Bokeh's handling of the pages' "
+              "messages under the document lock up to 2.3 s, its answers to the pages' "
+              "document requests up to 1.7 s; our draws at most 0.27 s, page builds gone "
+              "from the log). Measured idle otherwise, four runs: no cross-talk (20 of 20 "
+              "sessions drew their own cut-ons, 173-308 steps), pages opened in up to "
+              "65-82 s, /liveness p50 17-62 ms, worst 2.47-3.10 s (pages built on the loop: "
+              "3.8-6.4 s; before the gate one poll over 60 s; bound 2 s); server RSS with its "
+              "2 compute processes 645 MB idle, 944-946 MB peak")
 
 
 @pytest.mark.slow
