@@ -167,7 +167,8 @@ def test_busy_spinner_has_no_label_and_the_busy_state_ends_with_the_compute():
         d._mark_busy(job)
         assert d.computing and d.busy.value and "computing" in d.status.object
         fut = Future()
-        fut.set_result(d._build("Dispersion", snap))
+        # what the drawing thread returns (Dashboard._draw: view, texts, update plan)
+        fut.set_result(d._draw("Dispersion", snap, compute.view_data("Dispersion", snap)))
         d._done(job, fut)
         assert not d.computing and not d.busy.value
         assert "updated" in d.status.object and "computing" not in d.status.object
@@ -188,7 +189,8 @@ def test_a_tab_changed_during_a_compute_does_not_keep_a_computing_status():
         d._stale.discard("Dispersion")
         d.tabs.active = 0  # back to Dispersion (drawn, up to date) while Mobility computes
         fut = Future()
-        fut.set_result(d._build("Mobility", d._snapshot()))
+        snap = d._snapshot()
+        fut.set_result(d._draw("Mobility", snap, compute.view_data("Mobility", snap)))
         d._done(job, fut)
         assert not d.busy.value and "computing" not in d.status.object
         assert "Dispersion" in d.status.object
