@@ -88,3 +88,26 @@ def dash():
     d = Dashboard()
     d.start()
     return d
+
+
+@pytest.fixture
+def drawn():
+    """``drawn(view) -> (document, Dashboard)``: a dashboard whose page is in a Bokeh
+    document (the figures exist, as in a session), ``view`` shown and its first view
+    drawn; the current document is reset afterwards."""
+    pn = pytest.importorskip("panel")
+    from bokeh.document import Document
+
+    from railmodel.app.main import VIEW_NAMES, Dashboard
+
+    def make(view: str = "Dispersion"):
+        doc = Document()
+        pn.state.curdoc = doc
+        d = Dashboard()
+        doc.add_root(d.__panel__().get_root(doc))
+        d.tabs.active = VIEW_NAMES.index(view)
+        d.start()
+        return doc, d
+
+    yield make
+    pn.state.curdoc = None

@@ -12,20 +12,16 @@ import numpy as np
 import pytest
 
 pytest.importorskip("panel")
-from bokeh.document import Document  # noqa: E402
 from bokeh.models import ColumnDataSource  # noqa: E402
 
 from railmodel.app import compute  # noqa: E402
-from railmodel.app.main import Dashboard  # noqa: E402
 
 VIEW = "Dispersion"
 
 
 @pytest.fixture
-def page():
-    d = Dashboard()
-    d._layout.get_root(Document())  # the figures are drawn into a document
-    d.start()
+def page(drawn):
+    _, d = drawn(VIEW)  # the figures are drawn into a document
     assert d._drawn_plots(d.panes[VIEW])
     return d
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from railmodel import analysis
-from railmodel.app import compute, export, points, views
-from railmodel.app.main import Dashboard, VIEW_NAMES
+from railmodel.app import compute, export, points, views, viewtools
+from railmodel.app.main import VIEW_NAMES
 from railmodel.config import build_track, resolve_config
 
 NAME = export.MOBILITY_VIEW_CSV
@@ -140,29 +140,16 @@ def test_periodic_track_exports_the_load_positions_the_view_draws(dash):
                                rtol=CSV_RTOL)
 
 
-def test_another_quantity_is_drawn_on_its_own_axis_range():
+def test_another_quantity_is_drawn_on_its_own_axis_range(drawn):
     """Mobility -> receptance in a drawn session: the magnitude axis follows the new
     quantity (it kept the mobility's range, the receptance curves were off the axis)."""
-    import panel as pn
-    from bokeh.document import Document
-
-    from railmodel.app import viewtools
-
-    doc = Document()
-    pn.state.curdoc = doc
-    try:
-        d = Dashboard()
-        doc.add_root(d.__panel__().get_root(doc))
-        d.tabs.active = VIEW_NAMES.index("Mobility")
-        d.start()
-        for q in ("receptance", "accelerance", "mobility"):
-            d.mobility_tools.quantity.value = q
-            assert d.active_view not in d._stale
-            ranges = viewtools.figure_ranges(d.panes["Mobility"])
-            for i, spec in enumerate(points.split(d.state.points)):
-                level = views.db(compute.mobility(d.state.key, d._grid(), spec, "coupled",
-                                                  q)["total"])
-                y0, y1 = ranges[2 * i][2:]
-                assert y0 <= level.min() and level.max() <= y1, (q, spec, (y0, y1))
-    finally:
-        pn.state.curdoc = None
+    _, d = drawn("Mobility")
+    for q in ("receptance", "accelerance", "mobility"):
+        d.mobility_tools.quantity.value = q
+        assert d.active_view not in d._stale
+        ranges = viewtools.figure_ranges(d.panes["Mobility"])
+        for i, spec in enumerate(points.split(d.state.points)):
+            level = views.db(compute.mobility(d.state.key, d._grid(), spec, "coupled",
+                                              q)["total"])
+            y0, y1 = ranges[2 * i][2:]
+            assert y0 <= level.min() and level.max() <= y1, (q, spec, (y0, y1))

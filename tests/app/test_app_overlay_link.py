@@ -6,7 +6,6 @@ import json
 import holoviews as hv
 import numpy as np
 import pytest
-from bokeh.document import Document
 from bokeh.models import ColumnDataSource, Legend
 
 from railmodel.app import animation, compute, compute_extra, overlays, periodic_view
@@ -241,35 +240,25 @@ def test_animation_frames_of_the_overlays_are_the_drawn_outlines(dash, layout):
             assert want == {}, want
 
 
-def test_animation_names_the_reference_path_with_overlays_drawn():
+def test_animation_names_the_reference_path_with_overlays_drawn(drawn):
     """With a pinned reference and two overlays, the browser's animation finds this
     track's, the reference's and each overlay's displaced outlines (app.animation names
     their sources)."""
-    import panel as pn
-
-    doc = Document()
-    pn.state.curdoc = doc
-    try:
-        d = Dashboard()
-        doc.add_root(d.__panel__().get_root(doc))
-        d.tabs.active = VIEW_NAMES.index("Wave shapes")
-        d.start()
-        d.state.pin()
-        add(d, "a", **{"pad.ky": 60e6})
-        add(d, "b", **{"pad.ky": 600e6})
-        d.state.set_key("pad.ky", 300e6)
-        frames = d._shape_frames()
-        srcs = {m.name: m for m in doc.select({"type": ColumnDataSource}) if m.name}
-        for i, p in enumerate(frames["paths"]):
-            x, y = animation.frame_xy(frames, i, 0.0)
-            src = srcs[p["name"]]
-            np.testing.assert_allclose(np.asarray(src.data["xs"][0]), x, rtol=0,
-                                       atol=2 * animation.ROUND_M)
-        assert {p["name"] for p in frames["paths"]} >= {
-            "rm-anim-0", "rm-anim-ref-0", animation.overlay_source("a", 0),
-            animation.overlay_source("b", 0)}
-    finally:
-        pn.state.curdoc = None
+    doc, d = drawn("Wave shapes")
+    d.state.pin()
+    add(d, "a", **{"pad.ky": 60e6})
+    add(d, "b", **{"pad.ky": 600e6})
+    d.state.set_key("pad.ky", 300e6)
+    frames = d._shape_frames()
+    srcs = {m.name: m for m in doc.select({"type": ColumnDataSource}) if m.name}
+    for i, p in enumerate(frames["paths"]):
+        x, y = animation.frame_xy(frames, i, 0.0)
+        src = srcs[p["name"]]
+        np.testing.assert_allclose(np.asarray(src.data["xs"][0]), x, rtol=0,
+                                   atol=2 * animation.ROUND_M)
+    assert {p["name"] for p in frames["paths"]} >= {
+        "rm-anim-0", "rm-anim-ref-0", animation.overlay_source("a", 0),
+        animation.overlay_source("b", 0)}
 
 
 def test_overlays_keep_their_colours_between_views(dash):

@@ -8,7 +8,7 @@ import holoviews as hv
 import numpy as np
 import pytest
 
-from railmodel.app import animation, compute, overlays, points, views
+from railmodel.app import animation, compute, overlays, points, views, viewtools
 from railmodel.app.main import Dashboard, VIEW_NAMES
 from railmodel.app.state import AppState
 from railmodel.config import preset_config
@@ -214,33 +214,20 @@ def test_numeric_entry_in_display_units_of_a_linear_slider(dash):
 
 
 # --- lock axes -------------------------------------------------------------------------
-def test_lock_axes_keeps_ranges_through_a_slider_step():
-    from bokeh.document import Document
-    import panel as pn
-
-    from railmodel.app import viewtools
-
-    doc = Document()
-    pn.state.curdoc = doc
-    try:
-        d = Dashboard()
-        doc.add_root(d.__panel__().get_root(doc))
-        d.tabs.active = VIEW_NAMES.index("Mobility")
-        d.start()
-        pane = d.panes["Mobility"]
-        r0 = viewtools.figure_ranges(pane)
-        assert len(r0) == 6 and all(r0)
-        d.controls["pad.ky"].entry.value = 900.0
-        r1 = viewtools.figure_ranges(pane)
-        assert r1 != r0  # unlocked: the axes follow the data
-        d.axis_lock.widget.value = True
-        d.controls["pad.ky"].entry.value = 40.0
-        assert viewtools.figure_ranges(pane) == r1
-        d.axis_lock.widget.value = False
-        d.controls["pad.ky"].entry.value = 300.0
-        assert viewtools.figure_ranges(pane) != r1
-    finally:
-        pn.state.curdoc = None
+def test_lock_axes_keeps_ranges_through_a_slider_step(drawn):
+    _, d = drawn("Mobility")
+    pane = d.panes["Mobility"]
+    r0 = viewtools.figure_ranges(pane)
+    assert len(r0) == 6 and all(r0)
+    d.controls["pad.ky"].entry.value = 900.0
+    r1 = viewtools.figure_ranges(pane)
+    assert r1 != r0  # unlocked: the axes follow the data
+    d.axis_lock.widget.value = True
+    d.controls["pad.ky"].entry.value = 40.0
+    assert viewtools.figure_ranges(pane) == r1
+    d.axis_lock.widget.value = False
+    d.controls["pad.ky"].entry.value = 300.0
+    assert viewtools.figure_ranges(pane) != r1
 
 
 # --- animation -------------------------------------------------------------------------
