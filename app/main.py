@@ -966,8 +966,11 @@ class Dashboard(pn.viewable.Viewer):
             plan = self._fast_plan(name, obj)
         return obj, texts, plan
 
-    def _drawn_alike(self, name: str, obj) -> bool:
-        return (obj is not None and self._signature(obj) == self._sigs.get(name)
+    def _drawn_alike(self, name: str, obj, sig: tuple | None = None) -> bool:
+        """``obj`` has the structure of the drawn view (``sig``: its signature, if known)."""
+        if sig is None:
+            sig = self._signature(obj)
+        return (obj is not None and sig == self._sigs.get(name)
                 and self.panes[name].object is not None)
 
     def _show(self, name: str, obj, plan=None) -> None:
@@ -976,7 +979,7 @@ class Dashboard(pn.viewable.Viewer):
         ``plan``: the in-place update planned in the drawing thread, if any."""
         sig = self._signature(obj)
         self._current[name] = obj
-        if self._drawn_alike(name, obj):
+        if self._drawn_alike(name, obj, sig):
             if not self._fast_update(name, obj, plan):
                 with _batched(freeze=True):  # all panels of the view at once
                     self._streams[name].event(tick=self._streams[name].tick + 1)
@@ -1036,10 +1039,9 @@ class Dashboard(pn.viewable.Viewer):
         pane = self.panes[name]
         drawn = self._drawn_plots(pane)
         try:
-            plots = list(pane._plots.values())
-            if len(plots) != 1:
+            if len(drawn) != 1:
                 return drawn, None
-            overlays = plots[0][0].traverse(lambda p: p, [OverlayPlot])
+            overlays = drawn[0].traverse(lambda p: p, [OverlayPlot])
             panels = list(obj.values())
             if len(overlays) != len(panels):
                 return drawn, None
