@@ -14,7 +14,7 @@ import panel as pn
 from . import guide, safe
 from .help import help_html
 
-__all__ = ["page", "header_items", "help_pane", "version", "CSS", "TABLE_CSS", "WRAP_CSS"]
+__all__ = ["page", "busy_page", "header_items", "help_pane", "version", "CSS", "TABLE_CSS", "WRAP_CSS"]
 
 #: page style: sidebar labels wrap instead of being cut; tables of the sidebar and
 #: the Help view readable
@@ -59,13 +59,15 @@ def help_pane():
 
 
 def header_items(dash) -> list:
-    """Version, a Help button (shows the Help tab) and the Guide link when one is served."""
+    """Version, a Help button (shows the Help tab; disabled without a dashboard ``dash``)
+    and the Guide link when one is served."""
     v = version()
     items = [pn.pane.HTML(safe.para(f"version {v}" if v else "development version"),
                           css_classes=["rm-header-version"], margin=(12, 10))]
     help_btn = pn.widgets.Button(name="Help", button_type="light", css_classes=["rm-help-link"],
-                                 width=80, margin=(8, 5))
-    help_btn.on_click(dash.show_help)
+                                 width=80, margin=(8, 5), disabled=dash is None)
+    if dash is not None:
+        help_btn.on_click(dash.show_help)
     items.append(help_btn)
     url = guide.guide_url()
     if url:
@@ -75,12 +77,24 @@ def header_items(dash) -> list:
     return items
 
 
-def page(dash):
-    """The served page of one session: the template around ``dash``."""
+def _template(dash, sidebar, main):
     tpl = pn.template.BootstrapTemplate(
         title="railmodel", sidebar_width=350, header_background="#2f4f6f",
         raw_css=[CSS], collapsed_sidebar=False)
     tpl.header.extend(header_items(dash))
-    tpl.sidebar.append(dash.sidebar)
-    tpl.main.append(dash.main)
+    tpl.sidebar.append(sidebar)
+    tpl.main.append(main)
     return tpl
+
+
+def page(dash):
+    """The served page of one session: the template around ``dash``."""
+    return _template(dash, dash.sidebar, dash.main)
+
+
+def busy_page(message):
+    """The page of a session over the server's session cap: ``message`` (a pane) in the
+    same template, with the same roots in the same order as :func:`page` (every page is
+    sent in one HTML shell, :mod:`app.shell`)."""
+    return _template(None, pn.Column(sizing_mode="stretch_width"),
+                     pn.Column(message, sizing_mode="stretch_width"))

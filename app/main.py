@@ -37,7 +37,7 @@ from railmodel.io import table_to_csv
 
 from . import (animation, compute, filecheck, inputs, jobs, overlays, periodic_controls,
                periodic_view, points, safe, viewtools, views)
-from . import gate, layout
+from . import gate, layout, shell
 from .layout import help_pane
 from .state import AppState
 from .upload import SizedFileInput
@@ -1428,12 +1428,12 @@ def live_sessions() -> int:
 
 def _busy_page():
     cap = inputs.max_sessions()
-    return pn.pane.HTML(
+    return layout.busy_page(pn.pane.HTML(
         "<h2>railmodel: server busy</h2>" + safe.para(
             f"This server already serves {cap} sessions, its limit "
             f"({inputs.ENV_MAX_SESSIONS}). Please try again in a minute: a session "
             "closed in another browser tab frees its place within about 30 seconds."),
-        css_classes=["rm-server-busy"], margin=20)
+        css_classes=["rm-server-busy"], margin=20))
 
 
 def create_app():
@@ -1461,6 +1461,11 @@ def create_app():
     dash.start()
     page.dashboard = dash
     return page
+
+
+def page_shell():
+    """A page like every session's, never started: the HTML shell of :mod:`app.shell`."""
+    return layout.page(Dashboard())
 
 
 def warm_up(processes: bool = True) -> None:
@@ -1492,6 +1497,7 @@ def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
         os.environ.setdefault(jobs.ENV_PROCS, "1")
     jobs.procs_wanted(), jobs.threads()  # a wrong setting is one error now, not per view
     warm_up(processes=num_procs == 1)
+    shell.install(page_shell)
     origins = allow_websocket_origin or [f"{address}:{port}", f"localhost:{port}",
                                          f"127.0.0.1:{port}"]
     return pn.serve(application(), port=port, address=address,

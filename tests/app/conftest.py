@@ -45,7 +45,8 @@ def _free_port() -> int:
 def server():
     """(base URL, list of the Dashboards of the sessions opened so far)."""
     pn = pytest.importorskip("panel")
-    from railmodel.app.main import application, create_app, warm_up
+    from railmodel.app import shell
+    from railmodel.app.main import application, create_app, page_shell, warm_up
 
     sessions = []
 
@@ -56,6 +57,7 @@ def server():
         return page
 
     warm_up()
+    shell.install(page_shell)  # as app.main.serve: pages answered from one HTML shell
     port = _free_port()
     srv = pn.serve(application(factory), port=port, address="127.0.0.1", threaded=True,
                    show=False,

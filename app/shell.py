@@ -1,0 +1,66 @@
+"""The page's HTML shell, sent at once to every new session while its document is built.
+
+Bokeh answers a page request only once the session's document is built (our page:
+0.8-1.4 s on this 2-core machine), and the browser starts loading its scripts (about
+1 s) only then. The HTML itself holds no content of the document: the template's
+sections, one element per root of the document, which the browser fills in the order
+of the document's roots once it has pulled the document over the socket. Every
+dashboard page has the same roots in the same order, so one shell serves them all.
+
+:func:`install` builds that shell once per server process, from a page that is never
+started (its dashboard computes nothing) and is then detached from its watchers, and
+turns on Panel's ``reuse_sessions = "warm"`` with this shell as the cached session: a
+page request is answered from the shell at once, and the session's own document is
+built meanwhile (through the session gate and in its worker thread, with the request's
+URL query, as before), while the browser loads the scripts. The shell carries no
+request's data: it is made by the server, not taken from a first visitor's session.
+
+The busy page (over the session cap) has the same roots as the dashboard's page
+(:func:`app.layout.busy_page`), so it fits the shell too.
+"""
+
+from __future__ import annotations
+
+import sys
+
+__all__ = ["install", "SWITCH_INTERVAL_S", "installed"]
+
+#: the interpreter lock's switch interval of the server process (seconds; Python's
+#: default is 0.005). The loop serves the page's scripts and the sessions' messages in
+#: many short steps, each of which needs the lock: while a page is built or a view drawn
+#: in a worker thread, each such step waited up to the 5 ms default for it.
+SWITCH_INTERVAL_S = 0.0005
+
+_PATH = "/"
+
+
+def _key(request) -> str:
+    """Panel's session key of a page request: one shell for every request of the page."""
+    return _PATH
+
+
+def installed() -> bool:
+    from panel.config import config
+    from panel.io.state import state
+
+    return bool(config.reuse_sessions) and _PATH in state._sessions
+
+
+def install(make_page) -> None:
+    """Build the shell from ``make_page()`` (a page like every session's, not started) and
+    serve every new page request from it; set the server's lock switch interval."""
+    from panel.config import config
+    from panel.io.application import build_applications
+    from panel.io.document import _cleanup_doc
+    from panel.io.session import generate_session
+    from panel.io.state import state
+
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
+    # a session of its own (without a request), as Panel warms applications: its
+    # document gets the roots a served session's does (the browser-info root included)
+    shell = generate_session(build_applications({_PATH: make_page})[_PATH])
+    shell.block_expiration()  # kept for the server's life: it is never a live session
+    _cleanup_doc(shell.document, destroy=False)  # no watcher of its widgets runs any more
+    config.reuse_sessions = "warm"
+    state._session_key_funcs[_PATH] = _key
+    state._sessions[_PATH] = shell
