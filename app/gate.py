@@ -140,12 +140,13 @@ def _running_on(loop) -> bool:
 
 class LoopGate:
     """Heavy pieces of event-loop work (a view drawn into a session's page) one at a time
-    across sessions, each after a ``GAP_S`` timer: when many sessions' results arrive
-    together they are drawn one by one with the loop's other work in between, not all in
-    one round of the loop."""
+    across sessions, each after a ``gap_s`` timer (0: one round of the loop): when many
+    sessions' results arrive together they are drawn one by one with the loop's other
+    work in between, not all in one round of the loop."""
 
-    def __init__(self) -> None:
+    def __init__(self, gap_s: float = GAP_S) -> None:
         self._locks: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+        self.gap_s = gap_s
 
     async def run(self, fn, *args):
         loop = asyncio.get_running_loop()
@@ -153,9 +154,11 @@ class LoopGate:
         if lock is None:
             lock = self._locks[loop] = asyncio.Lock()
         async with lock:
-            await asyncio.sleep(GAP_S)
+            await asyncio.sleep(self.gap_s)
             return fn(*args)
 
 
-#: the dashboard's view drawing (app.main.Dashboard._done)
-DRAWS = LoopGate()
+#: the dashboard's view drawing (app.main.Dashboard._done): drawn in the drawing thread,
+#: only applied on the loop (a few ms; a round of the loop's other work in between, its
+#: sockets polled: no timer, which cost every slider step its 20 ms)
+DRAWS = LoopGate(gap_s=0.0)

@@ -101,6 +101,15 @@ _FIT = {"sizing_mode": "stretch_width",
         "stylesheets": [layout.WRAP_CSS]}
 
 
+class KeySlider(pn.widgets.FloatSlider):
+    """A key's slider whose moves reach the session at once: Panel holds a change from
+    the browser for 50 ms (``_debounce``) to batch it with others, unless it is one of
+    ``_priority_changes``; a key step sends ``value`` and then ``value_throttled``, and
+    the wait was 50 ms of every slider step (issue 13: the step's server share)."""
+
+    _priority_changes = ["value", "value_throttled"]
+
+
 class _Control:
     """One configuration key's widget(s): SI value in, SI value out."""
 
@@ -133,12 +142,12 @@ class _Control:
         elif key.low is not None and key.high is not None:
             lo, hi = key.low * self.scale, key.high * self.scale
             if key.log:
-                self.slider = pn.widgets.FloatSlider(
+                self.slider = KeySlider(
                     name=label, start=math.log10(lo), end=math.log10(hi),
                     step=(math.log10(hi) - math.log10(lo)) / 400, format=_log_format(),
                     css_classes=css, **_FIT)
             else:
-                self.slider = pn.widgets.FloatSlider(name=label, start=lo, end=hi,
+                self.slider = KeySlider(name=label, start=lo, end=hi,
                                                      step=(hi - lo) / 400, css_classes=css,
                                                      **_FIT)
             self.slider.param.watch(self._changed, "value_throttled")

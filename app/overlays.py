@@ -159,8 +159,6 @@ def extend(view: str, obj, snap: Mapping[str, Any]):
 
 
 def _extend(view: str, obj, snap: Mapping[str, Any]):
-    import holoviews as hv
-
     from . import compute, points, views
 
     ovs = snap.get("overlays") or ()
@@ -211,7 +209,7 @@ def _extend(view: str, obj, snap: Mapping[str, Any]):
             extra[0].append(_curve(*views.band_steps(f, v), "Frequency (Hz)", ylab, name,
                                    color))
     new = [_with(p, e, w) for p, e, w in zip(panels, extra, widen)]
-    return hv.Layout(new).cols(1)
+    return views.column(new)
 
 
 def _curve_vdim(panel, default: str) -> str:
@@ -228,9 +226,7 @@ def _curve_vdim(panel, default: str) -> str:
 def _dispersion(obj, snap, ovs):
     """Every overlay's wavenumbers (Re, -Im: of the Bloch waves, unfolded, on periodic
     supports) dash-dotted in its colour, all its waves under one legend entry (its name)."""
-    import holoviews as hv
-
-    from . import periodic_view
+    from . import periodic_view, views
 
     panels = list(obj.values())
     extra: list[list] = [[] for _ in panels]
@@ -242,8 +238,7 @@ def _dispersion(obj, snap, ovs):
             for j in range(vals.shape[1]):
                 y = np.where(vals[:, j] > 1e-6, vals[:, j], np.nan)  # log axis: gaps
                 extra[i].append(_curve(f, y, "Frequency (Hz)", ylab, name, color))
-    return hv.Layout([_with(p, e) for p, e in zip(panels, extra)]).cols(1).opts(
-        shared_axes=False)
+    return views.column([_with(p, e) for p, e in zip(panels, extra)])
 
 
 def shape_sets(key, frequency: float) -> dict:

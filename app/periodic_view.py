@@ -118,7 +118,7 @@ def bloch_dispersion_plot(sol, bands, ref=None) -> hv.Layout:
         panels.append(views.overlay(shade + items + marks + extra, 
             framewise=True, logx=True, logy=True, responsive=True, height=_H,
             legend_position="right", xlabel=F, ylabel=name, title=title))
-    return hv.Layout(panels).cols(1)
+    return views.column(panels)
 
 
 #: rows of app.compute.cuton on periodic track that are not cut-ons of the smeared track
@@ -202,7 +202,7 @@ def periodic_mobility_plot(results: dict, positions: dict, ref: dict | None = No
         panels.append(views.overlay(ph, framewise=True, logx=True, responsive=True, height=160,
                                           ylim=(-180, 180), show_legend=False, xlabel=F,
                                           ylabel="Phase (deg)", title=""))
-    return hv.Layout(panels).cols(1)
+    return views.column(panels)
 
 
 # --- Decay --------------------------------------------------------------------------------
@@ -226,7 +226,7 @@ def add_wave_decay(layout: hv.Layout, margins: dict) -> hv.Layout:
             p = views.overlay(list(p.values()) + extra, **opts)
         out.append(p)
     out += [margin_plot(d, margins[d]) for d in margins]
-    return hv.Layout(out).cols(1)
+    return views.column(out)
 
 
 def margin_plot(direction: str, tables: dict) -> hv.Overlay:
@@ -297,7 +297,7 @@ def add_wheel_modes(layout: hv.Layout, modes: dict | None, share: dict | None) -
         title += f"; {len(modes['frequency'])} wheel modes (top)"
     opts["title"] = title
     panels[0] = views.overlay(items, **opts)
-    return hv.Layout(panels).cols(1)
+    return views.column(panels)
 
 
 def share_html(share: dict | None) -> str:

@@ -50,8 +50,9 @@ def db(v) -> np.ndarray:
 _TEMPLATES: dict = {}
 
 
-def _styled(key: tuple, make, data, opts: dict):
-    """``make().opts(**opts)`` built once per ``key`` and ``opts``, cloned with ``data``."""
+def _styled(key: tuple, make, data, opts: dict, **clone):
+    """``make().opts(**opts)`` built once per ``key`` and ``opts``, cloned with ``data``
+    (and ``clone``'s overrides)."""
     key = key + tuple(sorted((k, tuple(v) if isinstance(v, list) else v)
                              for k, v in opts.items()))
     tpl = _TEMPLATES.get(key)
@@ -59,16 +60,15 @@ def _styled(key: tuple, make, data, opts: dict):
         if len(_TEMPLATES) > 2000:
             _TEMPLATES.clear()
         tpl = _TEMPLATES[key] = make().opts(**opts)
-    return tpl.clone(data)
+    return tpl.clone(data, **clone)
 
 
 def _el(cls, data, kdims, vdims, label="", datatype=None, **opts):
     """``cls(data, kdims, vdims, label=label).opts(**opts)``, through the template cache
     (``datatype``: HoloViews' data interfaces to try, e.g. ``["array"]`` for numbers)."""
-    el = _styled((cls, tuple(kdims), tuple(vdims), label),
-                 lambda: cls([], kdims=list(kdims), vdims=list(vdims), label=label),
-                 data if datatype is None else None, opts)
-    return el if datatype is None else el.clone(data, datatype=datatype)
+    return _styled((cls, tuple(kdims), tuple(vdims), label),
+                   lambda: cls([], kdims=list(kdims), vdims=list(vdims), label=label),
+                   data, opts, **({} if datatype is None else {"datatype": datatype}))
 
 
 def _frozen(v):
@@ -98,6 +98,19 @@ def overlay(items, **opts) -> hv.Overlay:
             _OVERLAYS.clear()
         tpl = _OVERLAYS[key] = hv.Overlay([]).opts(**opts)
     return tpl.clone(items)
+
+
+_LAYOUT = None
+
+
+def column(panels) -> hv.Layout:
+    """``hv.Layout(panels).cols(1).opts(shared_axes=False)`` (each panel its own axes)
+    through a styled empty layout: ``.opts`` on a layout walks every element of every
+    panel (about a third of a dispersion view's drawing)."""
+    global _LAYOUT
+    if _LAYOUT is None:
+        _LAYOUT = hv.Layout([]).opts(shared_axes=False)
+    return _LAYOUT.clone(list(panels)).cols(1)
 
 
 #: numeric (x, y) data: HoloViews' array interface (the default tries pandas first, twice
@@ -212,7 +225,7 @@ def dispersion_plot(w, cuton: dict, ref=None) -> hv.Layout:
             title=("Real" if part == "real" else "Imaginary") + " wavenumber"
             + (" (cut-ons dotted, named)" if sel else ""))
         panels.append(lines)
-    return hv.Layout(panels).cols(1).opts(shared_axes=False)  # as drawn live (app.main)
+    return column(panels)  # as drawn live (app.main)
 
 
 #: a legend item's height with the compact spacing below (px: 16 px glyph, 2 px apart)
@@ -314,7 +327,7 @@ def mobility_plot(results: dict, ref: dict | None = None, classical: dict | None
                                            legend_position="right"))
         panels.append(overlay(ph, framewise=True, logx=True, responsive=True, height=160,
                                           ylim=(-180, 180), show_legend=False, title=""))
-    return hv.Layout(panels).cols(1).opts(shared_axes=False)  # as drawn live (app.main)
+    return column(panels)  # as drawn live (app.main)
 
 
 def _log_lim(vals, pad: float = 0.1):
@@ -413,7 +426,7 @@ def decay_plot(w, tdr: dict, limits: dict, ref=None, measured: dict | None = Non
                   f"{dmin:.3g} dB/m"
                   + ("" if ylim[0] <= dmin <= ylim[1] else ", below the axis") + ")",
             **_log_ticks(x0, x1)))
-    return hv.Layout(panels).cols(1).opts(shared_axes=False)  # as drawn live (app.main)
+    return column(panels)  # as drawn live (app.main)
 
 
 def shapes_plot(s: dict, scale: float = 1.0, phase: float = 0.0, ref: dict | None = None
@@ -513,10 +526,10 @@ def noise_plot(res, ref=None, a_weighted: bool = True, receiver=(7.5, 1.2)) -> h
                  label(c[5:], overall_p, c), wave_color(c[5:]))
           for c in waves if present(res.power_db[c])] or [hv.Curve([], "Frequency (Hz)", plab)]
     ticks = _log_ticks(float(f.min()), float(f.max())) if f.size else {}
-    return hv.Layout([
+    return column([
         overlay(spl, framewise=True, logx=True, responsive=True, height=_H,
                              legend_position="right", **ticks,
                              title="Pass-by SPL by component (wheel model: above the plots)"),
         overlay(pw, framewise=True, logx=True, responsive=True, height=_H,
                             legend_position="right", **ticks,
-                            title="Rail sound power per wave")]).cols(1).opts(shared_axes=False)
+                            title="Rail sound power per wave")])

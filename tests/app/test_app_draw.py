@@ -1,11 +1,14 @@
 """Issue 16 (and 13's slider step): a view's in-place update is planned in the drawing
-thread and only applied on the event loop (app.main.Dashboard._draw / _fast_update).
+thread and only applied on the event loop (app.main.Dashboard._draw / _fast_update);
+a key slider's step reaches the session without Panel's 50 ms batching wait, and the
+drawn views are applied one at a time with the loop's other work in between (no timer).
 
 The Dashboard as a Python object with its page in a Bokeh document (no server): a pad
 step's Dispersion data are planned in a thread of their own, as the server's drawing
 thread does, and applied; a plan made for figures that were drawn anew meanwhile is not
 applied to the old figures but planned again for the new ones."""
 
+import asyncio
 import threading
 
 import numpy as np
@@ -88,3 +91,61 @@ def test_a_plan_for_figures_drawn_anew_meanwhile_is_planned_again(page):
         assert all(_equal(src.data[k], was[k]) for k in was)
     fresh = page._fast_plan(VIEW, obj)
     assert all(_same(src, new) for src, new in _sources(fresh))  # obj's data drawn
+
+
+def test_a_key_slider_step_reaches_the_session_without_panels_50_ms_wait():
+    """Panel holds a change from the browser for ``_debounce`` (50 ms) unless it is a
+    priority change: a key slider's ``value`` and ``value_throttled`` are (the step
+    starts on the loop's next round); another slider waits, as before."""
+    import panel as pn
+    from bokeh.document import Document
+
+    from railmodel.app.main import Dashboard, KeySlider
+
+    class Ctx:  # what Panel asks of a session's context here
+        id = "test"
+        request = None
+
+    d = Dashboard()
+    doc = Document()
+    ctx = Ctx()
+    doc._session_context = lambda: ctx
+    timers, ticks = [], []
+    doc.add_timeout_callback = lambda cb, ms: timers.append(ms)
+    doc.add_next_tick_callback = lambda cb: ticks.append(cb)
+    key = d.controls["pad.ky"].slider
+    assert isinstance(key, KeySlider)
+    for attr in ("value", "value_throttled"):
+        model = key.get_root(doc)
+        key._server_change(doc, model.ref["id"], None, attr, key.value, key.value + 0.01)
+        key._events.clear()
+    assert timers == [] and len(ticks) == 2
+    plain = pn.widgets.FloatSlider(start=0, end=1)
+    model = plain.get_root(doc)
+    plain._server_change(doc, model.ref["id"], None, "value_throttled", 0, 0.5)
+    assert timers == [plain._debounce] and len(ticks) == 2  # the counterpart: held
+
+
+def test_drawn_views_applied_one_at_a_time_with_the_loops_other_work_between():
+    """``gate.DRAWS`` (gap 0: no timer per step): two draws ready together run one after
+    the other, and work the loop had ready, or the first draw scheduled, runs between."""
+    from railmodel.app import gate
+
+    assert gate.DRAWS.gap_s == 0.0
+    order = []
+
+    async def main():
+        g = gate.LoopGate(gap_s=gate.DRAWS.gap_s)
+        loop = asyncio.get_running_loop()
+
+        def first():
+            order.append("draw 1")
+            loop.call_soon(order.append, "between")
+
+        runs = [asyncio.ensure_future(g.run(first)),
+                asyncio.ensure_future(g.run(order.append, "draw 2"))]
+        loop.call_soon(order.append, "ready before")
+        await asyncio.gather(*runs)
+
+    asyncio.run(main())
+    assert order == ["ready before", "draw 1", "between", "draw 2"]

@@ -326,3 +326,26 @@ def test_every_view_draws_on_canvas_not_webgl(dash):
         plots = hv.render(obj, backend="bokeh").select({"type": Plot})
         assert plots, name
         assert {p.output_backend for p in plots} == {"canvas"}, name
+
+
+def test_every_view_is_one_column_of_panels_with_their_own_axes(dash):
+    """The views' layouts are built from a styled empty layout (``views.column``, no
+    ``.opts`` walk per step): each still a one-column layout whose panels keep their own
+    axes (a shared frequency range would put the dispersion's real and imaginary parts,
+    or the noise view's SPL and sound power, on one x range they do not share). The wave
+    shapes are four columns of one cross-section's scale."""
+    from bokeh.models import GridPlot
+
+    for name in ("Dispersion", "Mobility", "Decay", "Noise"):
+        obj = dash.view_object(name)
+        if obj is None:
+            continue
+        assert isinstance(obj, hv.Layout), name
+        opts = hv.Store.lookup_options("bokeh", obj, "plot").kwargs
+        assert opts.get("shared_axes") is False, (name, opts)
+        grid = hv.render(obj, backend="bokeh")
+        if isinstance(grid, GridPlot) and len(obj) > 1:
+            cols = {c for _, _, c in grid.children}
+            assert cols == {0}, (name, cols)  # one column
+            ranges = {id(p.x_range) for p, _, _ in grid.children}
+            assert len(ranges) == len(grid.children), name  # each panel its own x range
