@@ -32,12 +32,22 @@ import weakref
 
 from bokeh.application.handlers.handler import Handler
 
-__all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S", "build_off_the_loop"]
+__all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S", "build_off_the_loop",
+           "pages_waiting"]
 
 #: the gate is released after this long whatever happens (seconds)
 HOLD_MAX_S = 30.0
 #: before each page build the loop is left to its other work for this long (seconds)
 GAP_S = 0.02
+
+
+_GATES: "weakref.WeakSet" = weakref.WeakSet()
+
+
+def pages_waiting() -> int:
+    """Sessions of this process waiting for a gate to build their page (a page being
+    built does not wait long for its first view then: the others wait for it)."""
+    return sum(g.queued for g in list(_GATES))
 
 
 class SessionGate(Handler):
@@ -49,8 +59,12 @@ class SessionGate(Handler):
         self._loop: asyncio.AbstractEventLoop | None = None
         self._holder = None
         self.waited = 0  # sessions that found the gate closed (for tests and logs)
+        self.queued = 0  # sessions waiting for the gate now
+        _GATES.add(self)
         #: builds a session's document in a worker thread (``build_off_the_loop``), or None
         self.build = None
+        #: called with each document once built (``build_off_the_loop``)
+        self.after_build: list = []
 
     def _the_lock(self) -> asyncio.Lock:
         if self._lock is None:  # created on the server's loop, at the first session
@@ -61,7 +75,11 @@ class SessionGate(Handler):
         lock = self._the_lock()
         if lock.locked():
             self.waited += 1
-        await lock.acquire()
+        self.queued += 1
+        try:
+            await lock.acquire()
+        finally:
+            self.queued -= 1
         self._loop = asyncio.get_running_loop()
         token = object()
         self._holder = token
@@ -107,6 +125,11 @@ def build_off_the_loop(app, session_gate: SessionGate) -> None:
                 built.discard(doc)
                 return
             base.initialize_document(self, doc)
+            _after(doc)
+
+    def _after(doc) -> None:
+        for hook in session_gate.after_build:
+            hook(doc)
 
     def build(doc) -> None:
         try:
@@ -114,6 +137,7 @@ def build_off_the_loop(app, session_gate: SessionGate) -> None:
         except BaseException:
             doc.clear()  # built again on the loop from an empty document
             raise
+        _after(doc)
         built.add(doc)
 
     app.__class__ = OffTheLoop

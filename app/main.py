@@ -101,6 +101,22 @@ _FIT = {"sizing_mode": "stretch_width",
         "stylesheets": [layout.WRAP_CSS]}
 
 
+def _panel_item(holder: dict, i: int, tick: int = 0):
+    """Panel ``i`` of a view's current object (a DynamicMap's callback)."""
+    return holder["obj"].values()[i]  # overlays carry framewise=True (views)
+
+
+class _Rendered:
+    """A view of a new structure rendered in the drawing thread (``Dashboard._prerender``):
+    the object, the holder and stream its panels read, the HoloViews plot, the pane's
+    root reference it was rendered for."""
+
+    __slots__ = ("obj", "holder", "stream", "plot", "ref")
+
+    def __init__(self, obj, holder, stream, plot, ref) -> None:
+        self.obj, self.holder, self.stream, self.plot, self.ref = obj, holder, stream, plot, ref
+
+
 class KeySlider(pn.widgets.FloatSlider):
     """A key's slider whose moves reach the session at once: Panel holds a change from
     the browser for 50 ms (``_debounce``) to batch it with others, unless it is one of
@@ -391,6 +407,7 @@ class Dashboard(pn.viewable.Viewer):
         self._current: dict = {}
         self._sigs: dict = {}
         self._streams: dict = {}
+        self._holders: dict = {}  # view -> {"obj": its current object} its panels read
         self._syncing = False
         self._doc = pn.state.curdoc
         self._pending: dict | None = None  # the view being computed off the event loop
@@ -889,6 +906,7 @@ class Dashboard(pn.viewable.Viewer):
             self._pending = job
         # the solver in a compute process (no GIL shared with the server), drawn in a thread
         fut = jobs.view(name, snap, self._draw)
+        job["fut"] = fut
         doc.add_timeout_callback(partial(self._mark_busy, job), int(1000 * BUSY_AFTER_S))
         fut.add_done_callback(lambda f: doc.add_next_tick_callback(
             partial(gate.DRAWS.run, self._done, job, f)))  # one view drawn at a time
@@ -904,6 +922,10 @@ class Dashboard(pn.viewable.Viewer):
                                        "previous state until it is done)")
 
     def _done(self, job: dict, fut) -> None:
+        with self._lock:  # the page's build may have drawn it already (start(wait_s))
+            if job.get("claimed"):
+                return
+            job["claimed"] = True
         with set_curdoc(job["doc"]):
             with self._lock:
                 self._pending = None
@@ -973,7 +995,43 @@ class Dashboard(pn.viewable.Viewer):
         plan = None
         if self._drawn_alike(name, obj):
             plan = self._fast_plan(name, obj)
+        elif obj is not None:
+            plan = self._prerender(name, obj)
         return obj, texts, plan
+
+    def _layout_of(self, name: str, obj, holder: dict) -> tuple:
+        """(HoloViews layout of one DynamicMap per panel of ``obj``, their stream): the
+        panels read ``holder["obj"]``, which :meth:`_show` keeps the view's current
+        object (a stream event redraws them from it)."""
+        stream = _Tick()
+        cols = 4 if name == "Wave shapes" else 1
+        # no .opts on the DynamicMaps: they would be re-applied to every frame
+        dmaps = [hv.DynamicMap(partial(_panel_item, holder, i), streams=[stream])
+                 for i in range(len(obj))]
+        return hv.Layout(dmaps).cols(cols).opts(shared_axes=False), stream
+
+    def _prerender(self, name: str, obj):
+        """In the drawing thread: a view of a new structure rendered to its Bokeh figures
+        for the page's pane (:class:`_Rendered`), so the loop only puts them in the page
+        (Panel renders a HoloViews pane's new object on the loop: 0.5-0.7 s for a first
+        Dispersion view here, every other session waiting). None: not in a page
+        (the pane is rendered when the page is), or in a notebook."""
+        from panel.io.state import state as pstate
+
+        pane = self.panes[name]
+        refs = [r for r in list(pane._models) if r in pstate._views
+                and r not in pstate._fake_roots]
+        if len(refs) != 1:
+            return None
+        _, root, doc, comm = pstate._views[refs[0]]
+        if comm is not None or doc is None:  # a notebook's pane: Panel's way
+            return None
+        holder = {"obj": obj}
+        layout, stream = self._layout_of(name, obj, holder)
+        # a pane like the page's one renders it as Panel would (theme, margin, mode)
+        twin = pn.pane.HoloViews(layout, margin=pane.margin, theme=pane.theme)
+        twin._design = pane._design  # the template's design, as the page gave the pane
+        return _Rendered(obj, holder, stream, twin._render(doc, None, root), refs[0])
 
     def _drawn_alike(self, name: str, obj, sig: tuple | None = None) -> bool:
         """``obj`` has the structure of the drawn view (``sig``: its signature, if known)."""
@@ -988,7 +1046,12 @@ class Dashboard(pn.viewable.Viewer):
         ``plan``: the in-place update planned in the drawing thread, if any."""
         sig = self._signature(obj)
         self._current[name] = obj
+        rendered = plan if isinstance(plan, _Rendered) else None
         if self._drawn_alike(name, obj, sig):
+            if rendered is not None:  # drawn meanwhile in this structure: in place
+                rendered.plot.cleanup()
+                plan = None
+            self._holders[name]["obj"] = obj
             if not self._fast_update(name, obj, plan):
                 with _batched(freeze=True):  # all panels of the view at once
                     self._streams[name].event(tick=self._streams[name].tick + 1)
@@ -997,13 +1060,17 @@ class Dashboard(pn.viewable.Viewer):
         if obj is None:
             self.panes[name].object = None
             return
-        stream = _Tick()
-        self._streams[name] = stream
-        cols = 4 if name == "Wave shapes" else 1
-        # no .opts on the DynamicMaps: they would be re-applied to every frame
-        dmaps = [hv.DynamicMap(partial(self._panel_item, name, i), streams=[stream])
-                 for i in range(len(obj))]
-        self.panes[name].object = hv.Layout(dmaps).cols(cols).opts(shared_axes=False)
+        if rendered is not None and rendered.obj is obj and \
+                rendered.ref in self.panes[name]._models:
+            # figures rendered in the drawing thread for this page: only put in it
+            self._holders[name], self._streams[name] = rendered.holder, rendered.stream
+            self.panes[name].object = rendered.plot
+            return
+        if rendered is not None:
+            rendered.plot.cleanup()
+        holder = self._holders[name] = {"obj": obj}
+        layout, self._streams[name] = self._layout_of(name, obj, holder)
+        self.panes[name].object = layout
 
     def _fast_update(self, name: str, obj, plan=None) -> bool:
         """New data straight into the drawn Bokeh sources, ranges, titles and markers
@@ -1139,8 +1206,6 @@ class Dashboard(pn.viewable.Viewer):
             return drawn, None
         return drawn, updates
 
-    def _panel_item(self, name: str, i: int, tick: int = 0):
-        return self._current[name].values()[i]  # overlays carry framewise=True (views)
 
     # --- compare, export, state -----------------------------------------------------
     def _diff_html(self) -> str:
@@ -1394,8 +1459,15 @@ class Dashboard(pn.viewable.Viewer):
             return
         loc.search = "?" + urlencode(self.state.query())
 
-    def start(self) -> None:
-        """Apply the URL query (if any) and start the first view (computed off the loop)."""
+    def start(self, wait_s: float = 0.0) -> None:
+        """Apply the URL query (if any) and start the first view (computed off the loop).
+
+        ``wait_s`` > 0 (a page being built, off the loop): wait that long for the first
+        view and draw it here, into the page before its document is sent; the browser
+        then gets the figures with the document (one transfer, one layout) and the loop
+        does not render them (a first view's figures held the loop 0.5-0.7 s, the
+        browser's request for the document waiting behind them). Later, it is drawn when
+        it arrives, as every other view."""
         args = pn.state.session_args or {}
         query = {k: v[0].decode() for k, v in args.items() if v}
         if query:
@@ -1404,6 +1476,13 @@ class Dashboard(pn.viewable.Viewer):
             self._update_visibility()
         self._stale = set(VIEW_NAMES)
         self._refresh()
+        job = self._pending
+        if wait_s > 0 and job is not None:
+            try:
+                job["fut"].result(timeout=wait_s)
+            except Exception:  # not ready (or failed: reported when it is drawn)
+                return
+            self._done(job, job["fut"])
 
     def __panel__(self):
         return self._layout
@@ -1445,6 +1524,10 @@ def _busy_page():
         css_classes=["rm-server-busy"], margin=20))
 
 
+#: how long a page's build waits for its first view to draw it into the page (seconds)
+FIRST_VIEW_WAIT_S = 1.0
+
+
 def create_app():
     """A new session's page (factory for ``pn.serve``); the busy page over the cap."""
     doc = pn.state.curdoc
@@ -1464,10 +1547,10 @@ def create_app():
     dash = Dashboard()
     page = layout.page(dash)
     # the URL query is applied and the first view's compute starts now, not when the
-    # page's socket connects: the browser pulls the document over the socket once its
-    # scripts have loaded, so a view drawn meanwhile arrives with it (one transfer and
-    # one layout instead of two)
-    dash.start()
+    # page's socket connects, and (unless other pages wait for the gate) the first view
+    # is drawn into the page here: it arrives with the document (one transfer and one
+    # layout instead of two; its figures built off the loop)
+    dash.start(wait_s=0.0 if gate.pages_waiting() else FIRST_VIEW_WAIT_S)
     page.dashboard = dash
     return page
 
@@ -1484,13 +1567,20 @@ def warm_up(processes: bool = True) -> None:
     them the same way."""
     import holoviews as hv
 
+    from bokeh.document import Document
+
     warming = jobs.warm() if processes else []  # they start (imports) while this renders
     compute.warm_wheel()  # on disk after the first machine-wide solve (warm-cache)
     dash = Dashboard()
     for name in VIEW_NAMES:
         obj = dash.view_object(name)
         if obj is not None:
-            hv.render(obj, backend="bokeh")
+            # serialized once as a session's document is: Bokeh's first serialization
+            # of each model class is slow (a first page's document took 0.94 s to send,
+            # the next ones 0.13 s)
+            doc = Document()
+            doc.add_root(hv.render(obj, backend="bokeh"))
+            doc.to_json()
     compute.warm_radiation()
     jobs.wait_warm(warming)
 
@@ -1524,4 +1614,7 @@ def application(factory=None) -> dict:
     apps["/"].gate = gate.SessionGate()
     apps["/"].add(apps["/"].gate)
     gate.build_off_the_loop(apps["/"], apps["/"].gate)
+    # the page is rendered from the HTML shell when there is one: the document gets
+    # what Panel's render of its page would have given it (its stylesheets' address)
+    apps["/"].gate.after_build.append(shell.prepare)
     return apps

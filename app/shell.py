@@ -15,6 +15,10 @@ built meanwhile (through the session gate and in its worker thread, with the req
 URL query, as before), while the browser loads the scripts. The shell carries no
 request's data: it is made by the server, not taken from a first visitor's session.
 
+Panel's page render also points the document's stylesheets at this server (not Panel's
+CDN) and records where later models find theirs: with the shell that render is the
+shell's, so :func:`prepare` does it for each session's document once it is built.
+
 The busy page (over the session cap) has the same roots as the dashboard's page
 (:func:`app.layout.busy_page`), so it fits the shell too.
 """
@@ -23,7 +27,7 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["install", "SWITCH_INTERVAL_S", "installed"]
+__all__ = ["install", "SWITCH_INTERVAL_S", "installed", "prepare"]
 
 #: the interpreter lock's switch interval of the server process (seconds; Python's
 #: default is 0.005). The loop serves the page's scripts and the sessions' messages in
@@ -61,6 +65,27 @@ def install(make_page) -> None:
     shell = generate_session(build_applications({_PATH: make_page})[_PATH])
     shell.block_expiration()  # kept for the server's life: it is never a live session
     _cleanup_doc(shell.document, destroy=False)  # no watcher of its widgets runs any more
+    # Bokeh's first serialization of each model class is slow: done here, not in the
+    # first visitor's page (its document took 0.94 s to send, the next pages' 0.13 s)
+    shell.document.to_json()
     config.reuse_sessions = "warm"
     state._session_key_funcs[_PATH] = _key
     state._sessions[_PATH] = shell
+
+
+def prepare(doc) -> None:
+    """What Panel's page render does to a session's document (the page is rendered from
+    the shell): its stylesheets and those of models added later load from this server
+    (``static/extensions/panel/``), not from Panel's CDN (an air-gapped page lost its
+    styles and icons)."""
+    from panel.config import config
+    from panel.io.resources import LOCAL_DIST, patch_model_css
+    from panel.io.state import set_curdoc, state
+
+    with set_curdoc(doc):
+        rel = state.rel_path
+    dist_url = f"{rel}/{LOCAL_DIST}" if rel else LOCAL_DIST
+    doc._template_variables["theme_name"] = config.theme
+    doc._template_variables["dist_url"] = dist_url
+    for root in list(doc.roots):
+        patch_model_css(root, dist_url=dist_url)

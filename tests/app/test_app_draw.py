@@ -1,7 +1,9 @@
 """Issue 16 (and 13's slider step): a view's in-place update is planned in the drawing
 thread and only applied on the event loop (app.main.Dashboard._draw / _fast_update);
-a key slider's step reaches the session without Panel's 50 ms batching wait, and the
-drawn views are applied one at a time with the loop's other work in between (no timer).
+a view of a new structure is rendered to its figures in that thread too (the loop only
+puts them in the page); a key slider's step reaches the session without Panel's 50 ms
+batching wait, and the drawn views are applied one at a time with the loop's other work
+in between (no timer).
 
 The Dashboard as a Python object with its page in a Bokeh document (no server): a pad
 step's Dispersion data are planned in a thread of their own, as the server's drawing
@@ -149,3 +151,66 @@ def test_drawn_views_applied_one_at_a_time_with_the_loops_other_work_between():
 
     asyncio.run(main())
     assert order == ["ready before", "draw 1", "between", "draw 2"]
+
+
+def _curve_data(model) -> list:
+    """The (x, y) of every line of a Bokeh layout, sorted (Bokeh's ``select`` walks the
+    models in no fixed order)."""
+    from bokeh.models import GlyphRenderer, Line
+
+    out = []
+    for r in model.select({"type": GlyphRenderer}):
+        if isinstance(r.glyph, Line):
+            d = r.data_source.data
+            out.append((np.asarray(d[r.glyph.x]), np.asarray(d[r.glyph.y])))
+    return sorted(out, key=lambda xy: tuple(np.nan_to_num(xy[1][:: max(1, len(xy[1]) // 8)])))
+
+
+def test_a_view_of_a_new_structure_is_rendered_in_the_drawing_thread(drawn):
+    """Another quantity (receptance: another axis) is a new structure: its figures are
+    rendered in the drawing thread for the page's pane; on the loop the pane takes them
+    as they are (no render there), they are the page's figures, drawn as a render of the
+    same view on the loop draws it, and the next step goes into them in place."""
+    import holoviews as hv
+
+    from railmodel.app import main
+
+    doc, d = drawn("Mobility")
+    name = "Mobility"
+    refresh, d._refresh = d._refresh, lambda *a, **k: None
+    try:
+        assert d.state.set_mobility("receptance") is None
+    finally:
+        d._refresh = refresh
+    snap = d._snapshot()
+    obj, texts, plan = _in_thread(d._draw, name, snap, compute.view_data(name, snap))
+    assert isinstance(plan, main._Rendered) and plan.obj is obj
+    renders = []
+    real = main.pn.pane.HoloViews._render
+    main.pn.pane.HoloViews._render = lambda self, *a: renders.append(1) or real(self, *a)
+    try:
+        d._finish(name, obj, texts, 0.0, plan)
+    finally:
+        main.pn.pane.HoloViews._render = real
+    assert renders == []  # nothing rendered on the loop
+    assert d._drawn_plots(d.panes[name]) == (plan.plot,)
+    assert doc.get_model_by_id(plan.plot.state.id) is plan.plot.state  # the page's figures
+    drawn_lines = _curve_data(plan.plot.state)
+    fresh = _curve_data(hv.render(obj, backend="bokeh"))
+    assert drawn_lines and len(drawn_lines) == len(fresh)
+    assert all(_equal(a[0], b[0]) and _equal(a[1], b[1]) for a, b in zip(drawn_lines, fresh))
+    # a step of the same structure: planned and drawn in place into these figures
+    ky = d.state.config["pad.ky"]
+    d._refresh = lambda *a, **k: None
+    try:
+        d.state.set_key("pad.ky", ky * 1.5)
+    finally:
+        d._refresh = refresh
+    snap = d._snapshot()
+    obj2, texts2, plan2 = _in_thread(d._draw, name, snap, compute.view_data(name, snap))
+    assert not isinstance(plan2, main._Rendered) and plan2[1] is not None
+    d._finish(name, obj2, texts2, 0.0, plan2)
+    assert d._drawn_plots(d.panes[name]) == (plan.plot,)
+    stepped = _curve_data(plan.plot.state)
+    assert len(stepped) == len(drawn_lines) and not all(
+        _equal(a[1], b[1]) for a, b in zip(stepped, drawn_lines))  # new data, same figures

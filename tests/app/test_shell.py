@@ -121,3 +121,79 @@ def test_a_page_is_answered_before_its_document_is_built_and_carries_no_request(
     finally:
         os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(timeout=30)
+
+
+def _first_page(monkeypatch, waiting: int):
+    """A served session's document as built (Bokeh's session context, as in the server),
+    with ``waiting`` other pages at the gate; (its figures, the dashboard)."""
+    from bokeh.models import Plot
+    from panel.io.application import build_applications
+    from panel.io.document import _cleanup_doc
+    from panel.io.session import generate_session
+
+    from railmodel.app import gate, main
+
+    monkeypatch.setattr(gate, "pages_waiting", lambda: waiting)
+    made = []
+
+    def factory():
+        page = main.create_app()
+        made.append(page.dashboard)
+        return page
+
+    session = generate_session(build_applications({"/": factory})["/"])
+    plots = [m for m in session.document.models if isinstance(m, Plot)]
+    dash = made[0]
+    pending = dash._pending
+    _cleanup_doc(session.document)
+    return plots, dash, pending
+
+
+def test_a_page_is_built_with_its_first_view_drawn_in(monkeypatch):
+    """The first view is drawn into the page while it is built (off the loop): its
+    figures are in the document the browser pulls, nothing left for the loop to draw."""
+    plots, dash, pending = _first_page(monkeypatch, waiting=0)
+    assert plots and pending is None
+    assert "Dispersion updated" in dash.status.object
+    assert dash.active_view not in dash._stale
+
+
+def test_with_pages_waiting_the_first_view_is_drawn_when_it_arrives(monkeypatch):
+    """Other pages wait for the gate: this one does not wait for its first view (the
+    counterpart: the figures are not in the document yet, the view is pending)."""
+    plots, dash, pending = _first_page(monkeypatch, waiting=1)
+    assert not plots and pending is not None
+
+
+def test_a_built_page_loads_its_styles_from_this_server_also_for_later_models():
+    """Panel's page render points a document's stylesheets at the server; with the shell
+    that render is the shell's, so each session's document gets it once built
+    (``shell.prepare``): no stylesheet of the page, nor of a tab's content added later,
+    is asked of Panel's CDN (an air-gapped server's page lost its styles)."""
+    from bokeh.document import Document
+    from bokeh.models import ImportedStyleSheet
+    from panel.io.resources import CDN_DIST, LOCAL_DIST
+
+    from railmodel.app.main import VIEW_NAMES, application
+
+    made = []
+
+    def factory():
+        from railmodel.app import layout
+        from railmodel.app.main import Dashboard
+
+        made.append(Dashboard())
+        return layout.page(made[-1])
+
+    app = application(factory)["/"]
+    doc = Document()
+    app.gate.build(doc)
+    assert doc._template_variables["dist_url"] == LOCAL_DIST
+
+    def cdn() -> list:
+        return [m.url for m in doc.models if isinstance(m, ImportedStyleSheet)
+                and m.url.startswith(CDN_DIST)]
+
+    assert [m for m in doc.models if isinstance(m, ImportedStyleSheet)] and cdn() == []
+    made[0].tabs.active = VIEW_NAMES.index("Decay")  # its content joins the page now
+    assert cdn() == []
