@@ -149,7 +149,10 @@ def test_drawn_views_applied_one_at_a_time_with_the_loops_other_work_between():
         loop.call_soon(order.append, "ready before")
         await asyncio.gather(*runs)
 
-    asyncio.run(main())
+    # in a thread of its own: the browser tests' Playwright keeps a loop in this one
+    th = threading.Thread(target=asyncio.run, args=(main(),))
+    th.start()
+    th.join(timeout=60)
     assert order == ["ready before", "draw 1", "between", "draw 2"]
 
 
