@@ -1092,8 +1092,14 @@ class Dashboard(pn.viewable.Viewer):
 
     @staticmethod
     def _drawn_plots(pane) -> tuple:
-        """A pane's drawn HoloViews plots (a plan is made for them)."""
-        return tuple(p[0] for p in list(pane._plots.values()))
+        """A pane's drawn HoloViews plots (a plan is made for them). Panel's template
+        aliases the plots of a pane drawn with the page under its fake root (the root of
+        its pre-processing, never shown): that alias is the same plot, not another one
+        (a first view drawn into the page counted twice and every step redrew it)."""
+        from panel.io.state import state as pstate
+
+        return tuple(p[0] for ref, p in list(pane._plots.items())
+                     if ref not in pstate._fake_roots)
 
     def _fast_plan(self, name: str, obj):
         """(drawn plots, model updates that put ``obj``'s data into them, or None if that

@@ -123,9 +123,12 @@ def test_a_page_is_answered_before_its_document_is_built_and_carries_no_request(
         proc.wait(timeout=30)
 
 
-def _first_page(monkeypatch, waiting: int):
-    """A served session's document as built (Bokeh's session context, as in the server),
-    with ``waiting`` other pages at the gate; (its figures, the dashboard)."""
+@pytest.fixture
+def first_page(monkeypatch):
+    """``first_page(waiting) -> (figures, dashboard, pending job)``: a served session's
+    document as built (Bokeh's session context, as in the server), with ``waiting`` other
+    pages at the gate; the page waits as long as its first view takes (the 1 s of the
+    server would make these tests depend on this machine's speed). Ended afterwards."""
     from bokeh.models import Plot
     from panel.io.application import build_applications
     from panel.io.document import _cleanup_doc
@@ -133,35 +136,41 @@ def _first_page(monkeypatch, waiting: int):
 
     from railmodel.app import gate, main
 
-    monkeypatch.setattr(gate, "pages_waiting", lambda: waiting)
-    made = []
+    monkeypatch.setattr(main, "FIRST_VIEW_WAIT_S", 120.0)
+    sessions = []
 
-    def factory():
-        page = main.create_app()
-        made.append(page.dashboard)
-        return page
+    def make(waiting: int):
+        monkeypatch.setattr(gate, "pages_waiting", lambda: waiting)
+        made = []
 
-    session = generate_session(build_applications({"/": factory})["/"])
-    plots = [m for m in session.document.models if isinstance(m, Plot)]
-    dash = made[0]
-    pending = dash._pending
-    _cleanup_doc(session.document)
-    return plots, dash, pending
+        def factory():
+            page = main.create_app()
+            made.append(page.dashboard)
+            return page
+
+        session = generate_session(build_applications({"/": factory})["/"])
+        sessions.append(session)
+        plots = [m for m in session.document.models if isinstance(m, Plot)]
+        return plots, made[0], made[0]._pending
+
+    yield make
+    for session in sessions:
+        _cleanup_doc(session.document)
 
 
-def test_a_page_is_built_with_its_first_view_drawn_in(monkeypatch):
+def test_a_page_is_built_with_its_first_view_drawn_in(first_page):
     """The first view is drawn into the page while it is built (off the loop): its
     figures are in the document the browser pulls, nothing left for the loop to draw."""
-    plots, dash, pending = _first_page(monkeypatch, waiting=0)
+    plots, dash, pending = first_page(waiting=0)
     assert plots and pending is None
     assert "Dispersion updated" in dash.status.object
     assert dash.active_view not in dash._stale
 
 
-def test_with_pages_waiting_the_first_view_is_drawn_when_it_arrives(monkeypatch):
+def test_with_pages_waiting_the_first_view_is_drawn_when_it_arrives(first_page):
     """Other pages wait for the gate: this one does not wait for its first view (the
     counterpart: the figures are not in the document yet, the view is pending)."""
-    plots, dash, pending = _first_page(monkeypatch, waiting=1)
+    plots, dash, pending = first_page(waiting=1)
     assert not plots and pending is not None
 
 
@@ -197,3 +206,24 @@ def test_a_built_page_loads_its_styles_from_this_server_also_for_later_models():
     assert [m for m in doc.models if isinstance(m, ImportedStyleSheet)] and cdn() == []
     made[0].tabs.active = VIEW_NAMES.index("Decay")  # its content joins the page now
     assert cdn() == []
+
+
+def test_a_step_after_the_first_view_drawn_into_the_page_goes_in_place(first_page):
+    """The page's template aliases a pane drawn with the page under its fake root: the
+    first view drawn into the page is still one drawn plot, so a slider step's update is
+    planned in place (it counted twice, and every step was redrawn through HoloViews on
+    the loop: 0.45-0.53 s a step in the server)."""
+    from railmodel.app import compute
+
+    plots, dash, pending = first_page(waiting=0)
+    assert plots and pending is None
+    name = dash.active_view
+    assert len(dash._drawn_plots(dash.panes[name])) == 1
+    refresh, dash._refresh = dash._refresh, lambda *a, **k: None
+    try:
+        dash.state.set_key("pad.ky", dash.state.config["pad.ky"] * 1.3)
+    finally:
+        dash._refresh = refresh
+    snap = dash._snapshot()
+    obj, texts, plan = dash._draw(name, snap, compute.view_data(name, snap))
+    assert isinstance(plan, tuple) and plan[1] is not None
