@@ -962,11 +962,16 @@ class Dashboard(pn.viewable.Viewer):
     def _finish(self, name: str, obj, texts: dict, t0: float, plan=None) -> None:
         self._apply_texts(texts)
         with self.axis_lock.kept(self.panes[name]):  # "Lock axes": ranges kept
-            self._show(name, obj, plan)
+            shown = self._show(name, obj, plan, t0)
+        self._stale.discard(name)
+        if shown:
+            self._shown(name, t0)
+
+    def _shown(self, name: str, t0: float) -> None:
+        """A view's figures are in the page: animation sources, timing and status."""
         if name == "Wave shapes":  # the browser animates these sources
             animation.tag_sources(self.panes[name])
             self.animator.shapes_changed()
-        self._stale.discard(name)
         dt = time.perf_counter() - t0
         self.timings.append(dt)
         c = self.state.config
@@ -1040,10 +1045,14 @@ class Dashboard(pn.viewable.Viewer):
         return (obj is not None and sig == self._sigs.get(name)
                 and self.panes[name].object is not None)
 
-    def _show(self, name: str, obj, plan=None) -> None:
+    def _show(self, name: str, obj, plan=None, t0: float | None = None,
+              later: bool = True) -> bool:
         """Draw a view: new data go into the existing Bokeh figures when the structure
         is unchanged (one DynamicMap per panel, driven by a stream), else rebuild;
-        ``plan``: the in-place update planned in the drawing thread, if any."""
+        ``plan``: the in-place update planned in the drawing thread, if any. A new
+        structure without figures rendered for it, in a served page, is rendered in the
+        drawing thread and put in the page when done (``later``; False returned: not
+        drawn yet, :meth:`_adopt` finishes it)."""
         sig = self._signature(obj)
         self._current[name] = obj
         rendered = plan if isinstance(plan, _Rendered) else None
@@ -1055,22 +1064,59 @@ class Dashboard(pn.viewable.Viewer):
             if not self._fast_update(name, obj, plan):
                 with _batched(freeze=True):  # all panels of the view at once
                     self._streams[name].event(tick=self._streams[name].tick + 1)
-            return
-        self._sigs[name] = sig
+            return True
         if obj is None:
+            self._sigs[name] = sig
             self.panes[name].object = None
-            return
+            return True
         if rendered is not None and rendered.obj is obj and \
                 rendered.ref in self.panes[name]._models:
             # figures rendered in the drawing thread for this page: only put in it
+            self._sigs[name] = sig
             self._holders[name], self._streams[name] = rendered.holder, rendered.stream
             self.panes[name].object = rendered.plot
-            return
+            return True
         if rendered is not None:
             rendered.plot.cleanup()
+        if later and self._render_later(name, obj, t0):
+            return False
+        self._sigs[name] = sig
         holder = self._holders[name] = {"obj": obj}
         layout, self._streams[name] = self._layout_of(name, obj, holder)
         self.panes[name].object = layout
+        return True
+
+    def _render_later(self, name: str, obj, t0: float | None) -> bool:
+        """A new structure for a served page whose pane was not in the page when the
+        drawing thread drew the view (its page still being built, a tab just opened):
+        rendered there now, put in the page by :meth:`_adopt`. False: not a served page
+        (drawn here, at once)."""
+        from panel.io.state import state as pstate
+
+        pane = self.panes[name]
+        docs = [pstate._views[r][2] for r in list(pane._models)
+                if r in pstate._views and r not in pstate._fake_roots]
+        if len(docs) != 1 or docs[0] is None or docs[0].session_context is None:
+            return False
+        doc = docs[0]
+        fut = jobs.draws().submit(self._prerender, name, obj)
+        t0 = time.perf_counter() if t0 is None else t0
+        fut.add_done_callback(lambda f: doc.add_next_tick_callback(
+            partial(gate.DRAWS.run, self._adopt, name, obj, t0, doc, f)))
+        return True
+
+    def _adopt(self, name: str, obj, t0: float, doc, fut) -> None:
+        """On the loop: the figures :meth:`_render_later` had rendered go into the page,
+        unless a newer view came meanwhile (or rendering failed: drawn here then)."""
+        rendered = None if fut.exception() is not None else fut.result()
+        with set_curdoc(doc):
+            if self._current.get(name) is not obj:  # superseded
+                if rendered is not None:
+                    rendered.plot.cleanup()
+                return
+            with self.axis_lock.kept(self.panes[name]):
+                self._show(name, obj, rendered, t0, later=False)
+            self._shown(name, t0)
 
     def _fast_update(self, name: str, obj, plan=None) -> bool:
         """New data straight into the drawn Bokeh sources, ranges, titles and markers

@@ -227,3 +227,65 @@ def test_a_step_after_the_first_view_drawn_into_the_page_goes_in_place(first_pag
     snap = dash._snapshot()
     obj, texts, plan = dash._draw(name, snap, compute.view_data(name, snap))
     assert isinstance(plan, tuple) and plan[1] is not None
+
+
+def test_a_new_structure_drawn_before_its_pane_was_in_the_page_is_rendered_off_the_loop(
+        first_page):
+    """The drawing thread drew a view while its pane was not in the page yet (the page
+    still being built, pages waiting at the gate): on the loop it is not rendered there
+    but handed back to the drawing thread and put in the page when rendered; until then
+    the page keeps what it showed and the status is not 'updated'."""
+    import threading
+
+    import panel as pn
+
+    from railmodel.app import compute
+
+    plots, dash, pending = first_page(waiting=1)
+    assert not plots and pending is not None
+    pending["fut"].exception(timeout=120)  # its draw came back (to the loop, not run here)
+    doc, name = dash._doc, dash.active_view
+    queued = []
+    doc.add_next_tick_callback = lambda cb: queued.append(cb)
+    snap = dash._snapshot()
+    obj, texts = dash._view(name, snap, compute.view_data(name, snap))
+    renders = []
+    real = pn.pane.HoloViews._render
+
+    def counted(self, *a):
+        renders.append(threading.current_thread().name)
+        return real(self, *a)
+
+    pn.pane.HoloViews._render = counted
+    try:
+        dash._finish(name, obj, texts, 0.0, None)  # as the loop does with no rendered plot
+        assert dash.panes[name].object is None and "updated" not in dash.status.object
+        def adopt():  # the drawing thread's hand-back (gate.DRAWS.run of _adopt)
+            return [cb for cb in queued if getattr(cb, "args", (None,))[0] == dash._adopt]
+
+        t = time.time()
+        while not adopt():  # rendered in the drawing thread, then handed to the loop
+            assert time.time() - t < 120, "never handed back"
+            time.sleep(0.05)
+        assert renders and threading.current_thread().name not in renders
+        loop_renders = len(renders)
+        before = len(queued)
+
+        def loop_turns():  # the adoption, then what Panel deferred to the next ticks
+            import asyncio
+            import inspect
+
+            asyncio.run(adopt()[0]())
+            for cb in queued[before:]:
+                out = cb()
+                if inspect.isawaitable(out):
+                    asyncio.run(out)
+
+        th = threading.Thread(target=loop_turns)
+        th.start()
+        th.join(timeout=120)
+    finally:
+        pn.pane.HoloViews._render = real
+    assert len(renders) == loop_renders  # nothing rendered when put in the page
+    assert len(dash._drawn_plots(dash.panes[name])) == 1
+    assert f"{name} updated" in dash.status.object
