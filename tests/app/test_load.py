@@ -130,17 +130,17 @@ def _check(res: dict) -> None:
 
 
 XFAIL_LOAD = ("issue 16, /liveness not met on this 2-core machine with the 20 pages' browser on "
-              "it: new sessions' pages are built one at a time in a worker thread, drawn "
-              "views are planned in the drawing thread and applied on the loop one at a time "
-              "(app.gate), but single pieces of the loop's work still take seconds under this "
-              "load (a log of loop callbacks over 0.15 s: Bokeh's handling of the pages' "
-              "messages under the document lock up to 2.3 s, its answers to the pages' "
-              "document requests up to 1.7 s; our draws at most 0.27 s, page builds gone "
-              "from the log). Measured idle otherwise, four runs: no cross-talk (20 of 20 "
-              "sessions drew their own cut-ons, 173-308 steps), pages opened in up to "
-              "65-82 s, /liveness p50 17-62 ms, worst 2.47-3.10 s (pages built on the loop: "
-              "3.8-6.4 s; before the gate one poll over 60 s; bound 2 s); server RSS with its "
-              "2 compute processes 645 MB idle, 944-946 MB peak")
+              "it: page requests are answered from one HTML shell, new sessions' documents "
+              "are built one at a time in a worker thread, views are drawn and rendered in "
+              "the drawing thread and only put in the page on the loop (app.gate, "
+              "app.shell), but single pieces of the loop's work still took seconds under "
+              "this load. Last stops, four runs: /liveness worst 2.47-3.10 s; this stop's run "
+              "(the machine then about twice as slow, before the last change: first views "
+              "drawn before their pane was in the page were still rendered on the loop, 1.3-5.3 "
+              "s each in the loop log): no cross-talk (20 of 20 sessions drew their own "
+              "cut-ons), pages opened in up to 41.8 s, first views in up to 119.9 s, "
+              "/liveness p50 31 ms, worst 6.58 s (bound 2 s); server RSS with its 2 compute "
+              "processes 656 MB idle, 914 MB peak")
 
 
 @pytest.mark.slow
