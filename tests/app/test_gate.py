@@ -12,6 +12,7 @@ the server says where its pages were built, and the check without the gate asser
 stall only where builds hold the loop."""
 
 import asyncio
+import contextlib
 import os
 import signal
 import socket
@@ -55,14 +56,16 @@ SERVER = textwrap.dedent("""
 """)
 
 
-def _burst(tmp_path, mode: str) -> tuple[dict, list, set]:
+@contextlib.contextmanager
+def script_server(tmp_path, source: str, *args):
+    """A server script in a process of its own (``source`` run as ``python script PORT
+    *args``), up: yields its base URL once ``/liveness`` answers; ended afterwards."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     script = tmp_path / "server.py"
-    script.write_text(SERVER.format(build=BUILD_S))
-    built = tmp_path / "built.txt"
-    proc = subprocess.Popen([sys.executable, str(script), str(port), mode, str(built)],
+    script.write_text(source)
+    proc = subprocess.Popen([sys.executable, str(script), str(port), *map(str, args)],
                             start_new_session=True, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL)
     url = f"http://127.0.0.1:{port}"
@@ -76,6 +79,15 @@ def _burst(tmp_path, mode: str) -> tuple[dict, list, set]:
                 if time.time() - t0 > 120 or proc.poll() is not None:
                     raise AssertionError("the test server did not start")
                 time.sleep(0.1)
+        yield url
+    finally:
+        os.killpg(proc.pid, signal.SIGTERM)
+        proc.wait(timeout=30)
+
+
+def _burst(tmp_path, mode: str) -> tuple[dict, list, set]:
+    built = tmp_path / "built.txt"
+    with script_server(tmp_path, SERVER.format(build=BUILD_S), mode, built) as url:
         status = {}
 
         def get(i):
@@ -95,9 +107,6 @@ def _burst(tmp_path, mode: str) -> tuple[dict, list, set]:
         for th in pages:
             th.join(timeout=120)
         return status, waits, set(built.read_text().split())
-    finally:
-        os.killpg(proc.pid, signal.SIGTERM)
-        proc.wait(timeout=30)
 
 
 def test_a_burst_of_new_sessions_leaves_liveness_answered(tmp_path):

@@ -9,11 +9,6 @@ journeys (``test_browser_journeys.py``: links with non-default values on every p
 two sessions, the busy page in ``test_browser_safety.py``) run against a server with the
 shell installed, as ``railmodel serve`` has it."""
 
-import os
-import signal
-import socket
-import subprocess
-import sys
 import textwrap
 import time
 import urllib.request
@@ -85,26 +80,10 @@ SERVER = textwrap.dedent("""
 
 
 def test_a_page_is_answered_before_its_document_is_built_and_carries_no_request(tmp_path):
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    script = tmp_path / "server.py"
-    script.write_text(SERVER)
+    from .test_gate import script_server
+
     flag, built = tmp_path / "go", tmp_path / "built"
-    proc = subprocess.Popen([sys.executable, str(script), str(port), str(flag), str(built)],
-                            start_new_session=True, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    url = f"http://127.0.0.1:{port}"
-    try:
-        t0 = time.time()
-        while True:
-            try:
-                urllib.request.urlopen(url + "/liveness", timeout=1)
-                break
-            except OSError:
-                if time.time() - t0 > 120 or proc.poll() is not None:
-                    raise AssertionError("the test server did not start")
-                time.sleep(0.1)
+    with script_server(tmp_path, SERVER, flag, built) as url:
         marker = "rmQueryMarker7"
         html = urllib.request.urlopen(f"{url}/?preset=thesis-bibloc&pad.ky={marker}",
                                       timeout=30).read().decode()
@@ -118,9 +97,6 @@ def test_a_page_is_answered_before_its_document_is_built_and_carries_no_request(
         while not built.exists():  # the request's own session is built meanwhile
             assert time.time() - t1 < 60, "the session's document was never built"
             time.sleep(0.1)
-    finally:
-        os.killpg(proc.pid, signal.SIGTERM)
-        proc.wait(timeout=30)
 
 
 @pytest.fixture
