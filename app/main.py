@@ -106,6 +106,15 @@ def _panel_item(holder: dict, i: int, tick: int = 0):
     return holder["obj"].values()[i]  # overlays carry framewise=True (views)
 
 
+def _page_views(pane) -> list:
+    """(root reference, Panel's (viewable, root, document, comm)) of each page ``pane`` is
+    in, the template's fake root left out (Panel's own rule for updating a pane)."""
+    from panel.io.state import state as pstate
+
+    return [(r, pstate._views[r]) for r in list(pane._models)
+            if r in pstate._views and r not in pstate._fake_roots]
+
+
 class _Rendered:
     """A view of a new structure rendered in the drawing thread (``Dashboard._prerender``):
     the object, the holder and stream its panels read, the HoloViews plot, the pane's
@@ -1021,14 +1030,11 @@ class Dashboard(pn.viewable.Viewer):
         (Panel renders a HoloViews pane's new object on the loop: 0.5-0.7 s for a first
         Dispersion view here, every other session waiting). None: not in a page
         (the pane is rendered when the page is), or in a notebook."""
-        from panel.io.state import state as pstate
-
         pane = self.panes[name]
-        refs = [r for r in list(pane._models) if r in pstate._views
-                and r not in pstate._fake_roots]
-        if len(refs) != 1:
+        views = _page_views(pane)
+        if len(views) != 1:
             return None
-        _, root, doc, comm = pstate._views[refs[0]]
+        ref, (_, root, doc, comm) = views[0]
         if comm is not None or doc is None:  # a notebook's pane: Panel's way
             return None
         holder = {"obj": obj}
@@ -1036,7 +1042,7 @@ class Dashboard(pn.viewable.Viewer):
         # a pane like the page's one renders it as Panel would (theme, margin, mode)
         twin = pn.pane.HoloViews(layout, margin=pane.margin, theme=pane.theme)
         twin._design = pane._design  # the template's design, as the page gave the pane
-        return _Rendered(obj, holder, stream, twin._render(doc, None, root), refs[0])
+        return _Rendered(obj, holder, stream, twin._render(doc, None, root), ref)
 
     def _drawn_alike(self, name: str, obj, sig: tuple | None = None) -> bool:
         """``obj`` has the structure of the drawn view (``sig``: its signature, if known)."""
@@ -1091,11 +1097,7 @@ class Dashboard(pn.viewable.Viewer):
         drawing thread drew the view (its page still being built, a tab just opened):
         rendered there now, put in the page by :meth:`_adopt`. False: not a served page
         (drawn here, at once)."""
-        from panel.io.state import state as pstate
-
-        pane = self.panes[name]
-        docs = [pstate._views[r][2] for r in list(pane._models)
-                if r in pstate._views and r not in pstate._fake_roots]
+        docs = [view[2] for _, view in _page_views(self.panes[name])]
         if len(docs) != 1 or docs[0] is None or docs[0].session_context is None:
             return False
         doc = docs[0]
