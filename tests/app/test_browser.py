@@ -95,8 +95,8 @@ def test_page_load_shows_all_five_views(server, page, artifacts):
     assert status(page).startswith("60E1 rail")
     if not compute.noise_available():
         assert "not available in this build" in page.locator(".rm-noise-info p").first.inner_text()
+    # the time is reported, not asserted (speed is measured in benchmarks/, not here)
     print(f"five views in {time.time() - t0:.1f} s")
-    assert time.time() - t0 < 60
 
 
 def test_pad_slider_moves_the_plotted_vertical_cuton(server, page):
