@@ -78,9 +78,14 @@ def header_items(dash) -> list:
 
 
 def _template(dash, sidebar, main):
+    # busy_indicator=None: the template's spinner follows Panel's busy state, which is one
+    # for the whole server process: every browser event of any session set the spinner of
+    # every other session's page (on and off: two updates and two messages per page and
+    # event), so each user's page spun with the others' work. The dashboard's own spinner
+    # (Dashboard.busy) follows its session's computations.
     tpl = pn.template.BootstrapTemplate(
         title="railmodel", sidebar_width=350, header_background="#2f4f6f",
-        raw_css=[CSS], collapsed_sidebar=False)
+        raw_css=[CSS], collapsed_sidebar=False, busy_indicator=None)
     tpl.header.extend(header_items(dash))
     tpl.sidebar.append(sidebar)
     tpl.main.append(main)

@@ -9,7 +9,8 @@ the next request (a health check waited about 8 x BUILD_S: 7.5 s measured with 0
 builds); with it, a health check waits for one build at most. Bokeh 3.10 and newer build
 documents in a worker thread (the loop is free during a build even without the gate):
 the server says where its pages were built, and the check without the gate asserts the
-stall only where builds hold the loop."""
+stall only where builds hold the loop. And one session's browser events change nothing
+in another session's page."""
 
 import asyncio
 import contextlib
@@ -191,3 +192,32 @@ def test_a_page_built_in_the_thread_is_not_built_again_by_bokeh():
     other = Document()
     app.initialize_document(other)  # not through the gate: built here
     assert calls == ["page-builder", threading.current_thread().name] and other.roots
+
+
+def test_one_sessions_browser_event_changes_nothing_in_another_sessions_page():
+    """Panel's busy state is one for the whole server process: with the template's busy
+    spinner, every browser event of any session set the spinner of every other session's
+    page (on and off), so 20 pages made 20 times the work and each page spun with the
+    others' work. A tab change arriving from one session's browser leaves the other
+    session's document untouched."""
+    from bokeh.document import Document
+    from panel.io.state import set_curdoc
+
+    from railmodel.app import layout
+    from railmodel.app.main import Dashboard
+
+    dashes, docs = [], []
+    for _ in range(2):
+        dash, doc = Dashboard(), Document()
+        with set_curdoc(doc):
+            layout.page(dash).server_doc(doc)
+        dashes.append(dash)
+        docs.append(doc)
+    changes = []
+    docs[1].on_change(changes.append)
+    help_tab = len(dashes[0].tabs) - 1
+    assert dashes[0].tabs._names[help_tab] == "Help"  # nothing to compute there
+    with set_curdoc(docs[0]):
+        dashes[0].tabs._process_events({"active": help_tab})  # as the browser sends it
+    assert dashes[0].tabs.active == help_tab
+    assert changes == []
