@@ -133,14 +133,16 @@ XFAIL_LOAD = ("issue 16, /liveness not met on this 2-core machine with the 20 pa
               "it: page requests are answered from one HTML shell, new sessions' documents "
               "are built one at a time in a worker thread, views are drawn and rendered in "
               "the drawing thread and only put in the page on the loop (app.gate, "
-              "app.shell), but single pieces of the loop's work still took seconds under "
-              "this load. Last stops, four runs: /liveness worst 2.47-3.10 s; this stop's run "
-              "(the machine then about twice as slow, before the last change: first views "
-              "drawn before their pane was in the page were still rendered on the loop, 1.3-5.3 "
-              "s each in the loop log): no cross-talk (20 of 20 sessions drew their own "
-              "cut-ons), pages opened in up to 41.8 s, first views in up to 119.9 s, "
-              "/liveness p50 31 ms, worst 6.58 s (bound 2 s); server RSS with its 2 compute "
-              "processes 656 MB idle, 914 MB peak")
+              "app.shell), but single pieces of the loop's work (a page's document "
+              "serialized for its browser, a new view's figures put in a page: Bokeh walks "
+              "and serializes the models on the loop) still take seconds under this load. "
+              "Runs of 2026-12-22, one after another on this machine (noisy: the stop "
+              "before's main 4.98 and 7.69 s in two runs): last stop's main 4.22 s; without "
+              "the template's process-wide busy spinner 2.88-4.98 s; with sessions kept "
+              "120 s for their browsers (20 builds for 20 pages, was 27-29) 3.32 s, no "
+              "cross-talk (20 of 20 sessions drew their own cut-ons), 88 steps, pages "
+              "opened in up to 43.0 s, first views in up to 129.7 s, /liveness p50 5 ms "
+              "(bound 2 s on the worst)")
 
 
 @pytest.mark.slow
