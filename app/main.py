@@ -43,7 +43,7 @@ from .state import AppState
 from .upload import SizedFileInput
 
 __all__ = ["Dashboard", "create_app", "application", "serve", "MAX_UPLOAD_BYTES", "VIEW_NAMES",
-           "live_sessions", "BUSY_AFTER_S", "server_options", "UNUSED_SESSION_S"]
+           "live_sessions", "BUSY_AFTER_S"]
 
 #: uploads larger than this are refused (default; RAILMODEL_MAX_FILE_BYTES sets another)
 MAX_UPLOAD_BYTES = inputs.DEFAULT_MAX_BYTES
@@ -1639,22 +1639,6 @@ def warm_up(processes: bool = True) -> None:
     jobs.wait_warm(warming)
 
 
-#: a session built for a page request waits this long for its browser to connect before
-#: the server discards it (seconds; Bokeh's default is 15 s). The page is answered at once
-#: from the HTML shell (app.shell) and its session built meanwhile, one at a time: with 20
-#: pages opening on this 2-core machine the browsers connected up to a minute after their
-#: sessions were built, and 8-9 of the 20 sessions were discarded unused and built again
-#: when their browser came (the load test's session log: 27-29 builds for 20 pages).
-#: A session nobody connects to holds its place under the session cap this long.
-UNUSED_SESSION_S = 120.0
-
-
-def server_options() -> dict:
-    """Bokeh server options of ``railmodel serve`` (the tests' servers take them too)."""
-    return {"liveness": True,
-            "unused_session_lifetime_milliseconds": int(1e3 * UNUSED_SESSION_S)}
-
-
 def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
           allow_websocket_origin: list[str] | None = None, show: bool = False, **kwargs):
     """Start the dashboard server (blocking); ``/liveness`` answers when it is up.
@@ -1671,7 +1655,7 @@ def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
                                          f"127.0.0.1:{port}"]
     return pn.serve(application(), port=port, address=address,
                     num_procs=num_procs, websocket_origin=origins, show=show,
-                    **{**server_options(), **kwargs})
+                    liveness=True, **kwargs)
 
 
 def application(factory=None) -> dict:
@@ -1687,4 +1671,5 @@ def application(factory=None) -> dict:
     # the page is rendered from the HTML shell when there is one: the document gets
     # what Panel's render of its page would have given it (its stylesheets' address)
     apps["/"].gate.after_build.append(shell.prepare)
+    apps["/"].gate.after_build.append(shell.hold_until_loaded)
     return apps

@@ -19,6 +19,10 @@ Panel's page render also points the document's stylesheets at this server (not P
 CDN) and records where later models find theirs: with the shell that render is the
 shell's, so :func:`prepare` does it for each session's document once it is built.
 
+A session is built when its page is requested, before its browser connects, and
+:func:`hold_until_loaded` keeps it until the page is loaded (Bokeh would discard it after
+15 s without a connection, and under load browsers took longer).
+
 The busy page (over the session cap) has the same roots as the dashboard's page
 (:func:`app.layout.busy_page`), so it fits the shell too.
 """
@@ -27,13 +31,24 @@ from __future__ import annotations
 
 import sys
 
-__all__ = ["install", "SWITCH_INTERVAL_S", "installed", "prepare"]
+__all__ = ["install", "SWITCH_INTERVAL_S", "FIRST_CONNECT_S", "installed", "prepare",
+           "hold_until_loaded"]
 
 #: the interpreter lock's switch interval of the server process (seconds; Python's
 #: default is 0.005). The loop serves the page's scripts and the sessions' messages in
 #: many short steps, each of which needs the lock: while a page is built or a view drawn
 #: in a worker thread, each such step waited up to the 5 ms default for it.
 SWITCH_INTERVAL_S = 0.0005
+
+#: a session built for a page request is kept this long for its browser to load the page
+#: (seconds). Bokeh discards a session without a connection after 15 s; the page is
+#: answered at once and its session built meanwhile, one at a time, and with 20 pages
+#: opening on this 2-core machine the browsers connected up to a minute after their
+#: sessions were built: 8-9 of 20 sessions were discarded unused and built again when
+#: their browser came (the load test's session log: 27-29 builds for 20 pages). Once the
+#: page is loaded (or after this long) Bokeh's own rule applies again, so a closed page's
+#: session goes after 15 s as before.
+FIRST_CONNECT_S = 120.0
 
 _PATH = "/"
 
@@ -71,6 +86,33 @@ def install(make_page) -> None:
     config.reuse_sessions = "warm"
     state._session_key_funcs[_PATH] = _key
     state._sessions[_PATH] = shell
+
+
+def hold_until_loaded(doc) -> None:
+    """Keep the session of ``doc`` (just built for a page request) until its browser has
+    loaded the page, :data:`FIRST_CONNECT_S` at most. Called in the build thread, before
+    Bokeh makes the session: the hold starts on the loop once it exists."""
+    from panel.io.state import set_curdoc, state
+
+    def hold() -> None:
+        context = doc.session_context
+        session = context.session if context is not None else None
+        if session is None or session.destroyed:
+            return
+        session.block_expiration()
+        held = [True]
+
+        def unblock() -> None:  # once: the page is loaded or the time is up
+            if held:
+                held.clear()
+                session.unblock_expiration()
+
+        with set_curdoc(doc):
+            state.onload(unblock)
+        doc.add_timeout_callback(unblock, int(1e3 * FIRST_CONNECT_S))
+
+    if doc.session_context is not None:
+        doc.add_next_tick_callback(hold)
 
 
 def prepare(doc) -> None:

@@ -46,7 +46,7 @@ def server():
     """(base URL, list of the Dashboards of the sessions opened so far)."""
     pn = pytest.importorskip("panel")
     from railmodel.app import shell
-    from railmodel.app.main import application, create_app, page_shell, server_options, warm_up
+    from railmodel.app.main import application, create_app, page_shell, warm_up
 
     sessions = []
 
@@ -60,7 +60,8 @@ def server():
     shell.install(page_shell)  # as app.main.serve: pages answered from one HTML shell
     port = _free_port()
     srv = pn.serve(application(factory), port=port, address="127.0.0.1", threaded=True,
-                   show=False, websocket_origin=[f"127.0.0.1:{port}"], **server_options())
+                   show=False,
+                   liveness=True, websocket_origin=[f"127.0.0.1:{port}"])
     url = f"http://127.0.0.1:{port}"
     for _ in range(100):
         try:

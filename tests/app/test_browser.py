@@ -266,3 +266,42 @@ def test_pinned_reference_is_drawn_dashed_and_differences_listed(server, page):
     assert dash.state.differences() == [("rail.profile", "60E1", "56E1")]
     page.locator(".rm-diff table").wait_for(state="attached", timeout=10000)
     assert "rail.profile" in page.locator(".rm-diff table").inner_text()
+
+
+def _session_of(dash):
+    context = dash._doc.session_context if dash._doc is not None else None
+    return context.session if context is not None else None
+
+
+def test_a_session_is_held_until_its_page_is_loaded(server, page, monkeypatch):
+    """``app.shell.hold_until_loaded``: a page request builds its session before the
+    browser connects; under load browsers connected up to a minute later, and Bokeh (which
+    discards a session without a connection after 15 s) discarded 8-9 of 20 sessions that
+    were then built again. A session whose page has not been loaded is held; once its
+    browser has loaded the page the hold ends (a closed page's session goes after Bokeh's
+    15 s, as before); a page never loaded is let go after ``FIRST_CONNECT_S``."""
+    import urllib.request
+
+    from railmodel.app import shell
+
+    url, sessions = server
+
+    def request_only():  # the page's HTML, no browser behind it: its session is built
+        n = len(sessions)
+        urllib.request.urlopen(url + "/").read()
+        wait_for(lambda: len(sessions) > n and _session_of(sessions[-1]) is not None,
+                 what="session built")
+        return sessions[-1]
+
+    lone = request_only()
+    wait_for(lambda: _session_of(lone).expiration_blocked, what="held")
+    open_app(page, url)
+    loaded = sessions[-1]
+    assert loaded is not lone
+    wait_for(lambda: not _session_of(loaded).expiration_blocked, what="released once loaded")
+    assert _session_of(lone).expiration_blocked  # still waiting for a browser
+    monkeypatch.setattr(shell, "FIRST_CONNECT_S", 1.0)
+    never = request_only()
+    wait_for(lambda: _session_of(never).expiration_blocked, what="held")
+    wait_for(lambda: not _session_of(never).expiration_blocked, timeout=30,
+             what="let go after FIRST_CONNECT_S")

@@ -138,11 +138,12 @@ XFAIL_LOAD = ("issue 16, /liveness not met on this 2-core machine with the 20 pa
               "and serializes the models on the loop) still take seconds under this load. "
               "Runs of 2026-12-22, one after another on this machine (noisy: the stop "
               "before's main 4.98 and 7.69 s in two runs): last stop's main 4.22 s; without "
-              "the template's process-wide busy spinner 2.88-4.98 s; with sessions kept "
-              "120 s for their browsers (20 builds for 20 pages, was 27-29) 3.32 s, no "
-              "cross-talk (20 of 20 sessions drew their own cut-ons), 88 steps, pages "
-              "opened in up to 43.0 s, first views in up to 129.7 s, /liveness p50 5 ms "
-              "(bound 2 s on the worst)")
+              "the template's process-wide busy spinner 2.88-4.98 s; with sessions held "
+              "until their page is loaded (20 builds for 20 pages, was 27-29: Bokeh had "
+              "discarded 8-9 unconnected sessions) 7.92 s, no cross-talk (20 of 20 "
+              "sessions drew their own cut-ons), 192 steps (p50 5.0 s), pages opened in up "
+              "to 52.8 s, first views in up to 109.3 s, /liveness p50 4 ms (bound 2 s on "
+              "the worst)")
 
 
 @pytest.mark.slow

@@ -265,22 +265,3 @@ def test_a_new_structure_drawn_before_its_pane_was_in_the_page_is_rendered_off_t
     assert len(renders) == loop_renders  # nothing rendered when put in the page
     assert len(dash._drawn_plots(dash.panes[name])) == 1
     assert f"{name} updated" in dash.status.object
-
-
-def test_a_session_built_for_a_page_waits_longer_than_bokehs_15_s_for_its_browser(monkeypatch):
-    """The page is answered at once from the shell and its session built meanwhile; under
-    load a browser connected up to a minute after its session was built, and Bokeh's 15 s
-    had 8-9 of 20 built sessions discarded unused and built again (the load test's session
-    log). ``railmodel serve`` (and the tests' servers) keep them ``UNUSED_SESSION_S``."""
-    from bokeh.server.tornado import DEFAULT_UNUSED_LIFETIME_MS
-
-    from railmodel.app import main
-
-    got = {}
-    monkeypatch.setattr(main, "warm_up", lambda **k: None)
-    monkeypatch.setattr(main.shell, "install", lambda make_page: None)
-    monkeypatch.setattr(main.pn, "serve", lambda *a, **k: got.update(k))
-    main.serve(port=0)
-    assert got["unused_session_lifetime_milliseconds"] == int(1e3 * main.UNUSED_SESSION_S)
-    assert main.UNUSED_SESSION_S >= 60 > DEFAULT_UNUSED_LIFETIME_MS / 1e3
-    assert got["liveness"] is True
