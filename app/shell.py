@@ -90,8 +90,9 @@ def install(make_page) -> None:
 
 def hold_until_loaded(doc) -> None:
     """Keep the session of ``doc`` (just built for a page request) until its browser has
-    loaded the page, :data:`FIRST_CONNECT_S` at most. Called in the build thread, before
-    Bokeh makes the session: the hold starts on the loop once it exists."""
+    loaded the page, :data:`FIRST_CONNECT_S` at most. Called once the document is built
+    (in the build thread), before Bokeh makes the session: the hold starts on the loop once
+    the session exists."""
     from panel.io.state import set_curdoc, state
 
     def hold() -> None:

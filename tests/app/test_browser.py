@@ -268,7 +268,7 @@ def test_pinned_reference_is_drawn_dashed_and_differences_listed(server, page):
     assert "rail.profile" in page.locator(".rm-diff table").inner_text()
 
 
-def _session_of(dash):
+def _bokeh_session(dash):
     context = dash._doc.session_context if dash._doc is not None else None
     return context.session if context is not None else None
 
@@ -289,19 +289,19 @@ def test_a_session_is_held_until_its_page_is_loaded(server, page, monkeypatch):
     def request_only():  # the page's HTML, no browser behind it: its session is built
         n = len(sessions)
         urllib.request.urlopen(url + "/").read()
-        wait_for(lambda: len(sessions) > n and _session_of(sessions[-1]) is not None,
+        wait_for(lambda: len(sessions) > n and _bokeh_session(sessions[-1]) is not None,
                  what="session built")
         return sessions[-1]
 
     lone = request_only()
-    wait_for(lambda: _session_of(lone).expiration_blocked, what="held")
+    wait_for(lambda: _bokeh_session(lone).expiration_blocked, what="held")
     open_app(page, url)
     loaded = sessions[-1]
     assert loaded is not lone
-    wait_for(lambda: not _session_of(loaded).expiration_blocked, what="released once loaded")
-    assert _session_of(lone).expiration_blocked  # still waiting for a browser
+    wait_for(lambda: not _bokeh_session(loaded).expiration_blocked, what="released once loaded")
+    assert _bokeh_session(lone).expiration_blocked  # still waiting for a browser
     monkeypatch.setattr(shell, "FIRST_CONNECT_S", 1.0)
     never = request_only()
-    wait_for(lambda: _session_of(never).expiration_blocked, what="held")
-    wait_for(lambda: not _session_of(never).expiration_blocked, timeout=30,
+    wait_for(lambda: _bokeh_session(never).expiration_blocked, what="held")
+    wait_for(lambda: not _bokeh_session(never).expiration_blocked, timeout=30,
              what="let go after FIRST_CONNECT_S")
