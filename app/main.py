@@ -36,7 +36,7 @@ from railmodel.errors import InputError
 from railmodel.io import table_to_csv
 
 from . import (animation, compute, filecheck, inputs, jobs, overlays, periodic_controls,
-               periodic_view, points, safe, viewtools, views)
+               periodic_view, safe, viewtools, views)
 from . import gate, layout, shell
 from .layout import help_pane
 from .state import AppState
