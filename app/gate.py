@@ -12,8 +12,9 @@ runs all its other pending work meanwhile, a health check's several read and wri
 steps included); its ``modify_document``, which Bokeh calls after ``create_app``,
 releases it. :data:`DRAWS` does the same for the views drawn when results come back
 from the compute processes (with one round of the loop between them instead of the
-timer: they are drawn in the drawing thread and only put in the page on the loop). So at most one such piece runs between two rounds of
-everything else, and a health check waits for one piece at most. A page build that
+timer: they are drawn in the drawing thread and only put in the page on the loop). So
+at most one such piece runs between two rounds of everything else, and a health check
+waits for one piece at most. A page build that
 never reaches the release (an exception in another hook) frees the gate after
 ``HOLD_MAX_S``.
 
