@@ -37,7 +37,7 @@ from railmodel.io import table_to_csv
 
 from . import (animation, compute, filecheck, inputs, jobs, overlays, periodic_controls,
                periodic_view, safe, viewtools, views)
-from . import gate, layout, shell
+from . import collector, gate, layout, shell
 from .layout import help_pane
 from .state import AppState
 from .upload import SizedFileInput
@@ -1651,6 +1651,7 @@ def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
     jobs.procs_wanted(), jobs.threads()  # a wrong setting is one error now, not per view
     warm_up(processes=num_procs == 1)
     shell.install(page_shell)
+    collector.start()  # the warmed server's objects, then each page: out of the GC's scans
     origins = allow_websocket_origin or [f"{address}:{port}", f"localhost:{port}",
                                          f"127.0.0.1:{port}"]
     return pn.serve(application(), port=port, address=address,
@@ -1672,4 +1673,6 @@ def application(factory=None) -> dict:
     # what Panel's render of its page would have given it (its stylesheets' address)
     apps["/"].gate.after_build.append(shell.prepare)
     apps["/"].gate.after_build.append(shell.hold_until_loaded)
+    # the built page frozen out of the collector's scans (closed pages' cycles later)
+    apps["/"].gate.after_build.append(collector.page_built)
     return apps
