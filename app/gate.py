@@ -23,7 +23,9 @@ what Bokeh 3.10 and newer do themselves): the loop answers health checks and the
 sessions while a page is built (the build shares the interpreter lock with it, which
 Python hands over every few ms). The gate's release, called in that thread, is handed
 to the loop: an ``asyncio.Lock`` is not thread-safe, and released from another thread
-its next waiter would sleep until the loop next woke.
+its next waiter would sleep until the loop next woke. The document a browser pulls once
+its page is loaded is serialized in a worker thread too (:func:`pull_off_the_loop`, what
+Bokeh 3.10 does itself).
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ import weakref
 from bokeh.application.handlers.handler import Handler
 
 __all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S", "build_off_the_loop",
-           "pages_waiting"]
+           "pull_off_the_loop", "pages_waiting"]
 
 #: the gate is released after this long whatever happens (seconds)
 HOLD_MAX_S = 30.0
@@ -144,6 +146,45 @@ def build_off_the_loop(app, session_gate: SessionGate) -> None:
 
     app.__class__ = OffTheLoop
     session_gate.build = build
+
+
+def _bokeh_serializes_off_the_loop() -> bool:
+    import bokeh
+
+    try:
+        return tuple(int(p) for p in bokeh.__version__.split(".")[:2]) >= (3, 10)
+    except ValueError:  # a development version: as the newest
+        return True
+
+
+def pull_off_the_loop() -> bool:
+    """Have Bokeh serialize a session's document for its browser (the reply to its
+    ``PULL-DOC``) in a worker thread, under the session's document lock, as Bokeh 3.10
+    and newer do themselves; True if this Bokeh needed it (then installed, once, for the
+    process). Bokeh 3.9 (Python 3.11, the Docker image) made the reply on the loop: the
+    whole page's models walked: 0.15 s for an idle server here, 2.1-2.7 s in a loop log of
+    the 20-page load test (``/liveness`` waiting behind it)."""
+    from bokeh.server import session as bokeh_session
+
+    if _bokeh_serializes_off_the_loop():
+        return False
+    cls = bokeh_session.ServerSession
+    if getattr(cls, "_railmodel_pull_off_the_loop", False):
+        return True
+
+    def reply(protocol, request_id, document):
+        message = protocol.create("PULL-DOC-REPLY", request_id, document)
+        for part in ("header_json", "metadata_json", "content_json"):
+            getattr(message, part)  # encoded here, the loop only writes them
+        return message
+
+    def _handle_pull(self, message, connection):
+        return asyncio.to_thread(reply, connection.protocol, message.header["msgid"],
+                                 self.document)
+
+    cls._handle_pull = bokeh_session._needs_document_lock(_handle_pull)
+    cls._railmodel_pull_off_the_loop = True
+    return True
 
 
 def _claim(doc) -> None:

@@ -1669,6 +1669,7 @@ def application(factory=None) -> dict:
     apps["/"].gate = gate.SessionGate()
     apps["/"].add(apps["/"].gate)
     gate.build_off_the_loop(apps["/"], apps["/"].gate)
+    gate.pull_off_the_loop()  # and the document sent to the browser is serialized there
     # the page is rendered from the HTML shell when there is one: the document gets
     # what Panel's render of its page would have given it (its stylesheets' address)
     apps["/"].gate.after_build.append(shell.prepare)

@@ -305,3 +305,32 @@ def test_a_session_is_held_until_its_page_is_loaded(server, page, monkeypatch):
     wait_for(lambda: _bokeh_session(never).expiration_blocked, what="held")
     wait_for(lambda: not _bokeh_session(never).expiration_blocked, timeout=30,
              what="let go after FIRST_CONNECT_S")
+
+
+def test_the_document_a_page_pulls_is_serialized_off_the_event_loop(server, page,
+                                                                     monkeypatch):
+    """``app.gate.pull_off_the_loop``: Bokeh 3.9 (Python 3.11, the Docker image) made the
+    reply to a page's ``PULL-DOC`` (the whole document, serialized) on the event loop:
+    2.1-2.7 s of it in a loop log of the 20-page load test, ``/liveness`` waiting.
+    The reply is made in a thread without an event loop (as Bokeh 3.10 does itself) and
+    the page gets its whole document: its first view drawn from it."""
+    import asyncio
+    import threading
+
+    from bokeh.protocol.messages.pull_doc_reply import pull_doc_reply
+
+    made = []
+    create = pull_doc_reply.create.__func__
+
+    def recording(cls, request_id, document, **metadata):
+        try:
+            asyncio.get_running_loop()
+            made.append("loop")
+        except RuntimeError:  # no loop runs in this thread
+            made.append(threading.current_thread().name)
+        return create(cls, request_id, document, **metadata)
+
+    monkeypatch.setattr(pull_doc_reply, "create", classmethod(recording))
+    url, _ = server
+    open_app(page, url)  # its cut-on markers came with the document
+    assert made and "loop" not in made, made
