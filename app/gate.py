@@ -31,10 +31,13 @@ Bokeh 3.10 does itself).
 from __future__ import annotations
 
 import asyncio
+import logging
 import threading
 import weakref
 
 from bokeh.application.handlers.handler import Handler
+
+log = logging.getLogger(__name__)
 
 __all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S", "build_off_the_loop",
            "pull_off_the_loop", "pages_waiting"]
@@ -43,6 +46,9 @@ __all__ = ["SessionGate", "LoopGate", "DRAWS", "HOLD_MAX_S", "GAP_S", "build_off
 HOLD_MAX_S = 30.0
 #: before each page build the loop is left to its other work for this long (seconds)
 GAP_S = 0.02
+#: the gate's idle work (``SessionGate.idle``) starts this long after a page's build
+#: (seconds): the page's browser pulls its document meanwhile, without competing with it
+IDLE_DELAY_S = 1.0
 
 
 _GATES: "weakref.WeakSet" = weakref.WeakSet()
@@ -69,6 +75,10 @@ class SessionGate(Handler):
         self.build = None
         #: called with each document once built (``build_off_the_loop``)
         self.after_build: list = []
+        #: called (no arguments) in a worker thread inside the gate when no page is being
+        #: built, ``IDLE_DELAY_S`` after each page's build (the next page's work ahead)
+        self.idle: list = []
+        self._idle_due = False
 
     def _the_lock(self) -> asyncio.Lock:
         if self._lock is None:  # created on the server's loop, at the first session
@@ -110,6 +120,29 @@ class SessionGate(Handler):
         """Called by Bokeh right after the app built the document (on the loop, or in
         Bokeh's build thread): the next may start."""
         self._release(self._holder)
+        loop = self._loop
+        if self.idle and loop is not None:
+            loop.call_soon_threadsafe(self._schedule_idle)
+
+    def _schedule_idle(self) -> None:
+        if not self._idle_due:  # one run for a burst of builds
+            self._idle_due = True
+            self._loop.call_later(IDLE_DELAY_S,
+                                  lambda: asyncio.ensure_future(self._run_idle()))
+
+    async def _run_idle(self) -> None:
+        await self._the_lock().acquire()  # pages requested meanwhile wait for it
+        token = object()
+        self._holder = token
+        try:
+            self._idle_due = False
+            for work in list(self.idle):
+                try:
+                    await asyncio.to_thread(work)
+                except Exception:  # the pages are built without it
+                    log.exception("idle work of the session gate failed")
+        finally:
+            self._release(token)  # (unless released already)
 
 
 def build_off_the_loop(app, session_gate: SessionGate) -> None:

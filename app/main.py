@@ -1598,8 +1598,13 @@ def create_app():
             with _SESSIONS_LOCK:
                 _SESSIONS.discard(sid)
         doc.on_session_destroyed(release)
-    dash = Dashboard()
-    page = layout.page(dash)
+    spare = _take_spare()
+    if spare is not None:  # built ahead, in no document: this session's from now on
+        dash, page = spare
+        dash._doc = doc
+    else:
+        dash = Dashboard()
+        page = layout.page(dash)
     # the URL query is applied and the first view's compute starts now, not when the
     # page's socket connects, and (unless other pages wait for the gate) the first view
     # is drawn into the page here: it arrives with the document (one transfer and one
@@ -1607,6 +1612,31 @@ def create_app():
     dash.start(wait_s=0.0 if gate.pages_waiting() else FIRST_VIEW_WAIT_S)
     page.dashboard = dash
     return page
+
+
+_SPARE: list = []  # at most one (Dashboard, page) built ahead for the next page request
+_SPARE_LOCK = threading.Lock()
+
+
+def build_spare() -> None:
+    """Build the next session's dashboard and page ahead, unless one waits already (the
+    session gate's idle work, in a worker thread between page builds): a page request
+    then only applies its URL query and starts the first view, and the page's Bokeh
+    models are made (0.2-0.5 s of a 1.0-1.4 s build here, on the first plot's path). Not
+    started and in no document: it computes nothing until a session takes it."""
+    with _SPARE_LOCK:
+        if _SPARE:
+            return
+    dash = Dashboard()
+    page = layout.page(dash)
+    with _SPARE_LOCK:
+        if not _SPARE:
+            _SPARE.append((dash, page))
+
+
+def _take_spare():
+    with _SPARE_LOCK:
+        return _SPARE.pop() if _SPARE else None
 
 
 def page_shell():
@@ -1651,6 +1681,7 @@ def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
     jobs.procs_wanted(), jobs.threads()  # a wrong setting is one error now, not per view
     warm_up(processes=num_procs == 1)
     shell.install(page_shell)
+    build_spare()  # the first visitor's page, ahead
     collector.start()  # the warmed server's objects, then each page: out of the GC's scans
     origins = allow_websocket_origin or [f"{address}:{port}", f"localhost:{port}",
                                          f"127.0.0.1:{port}"]
@@ -1659,10 +1690,12 @@ def serve(port: int = 5006, address: str = "127.0.0.1", num_procs: int = 1,
                     liveness=True, **kwargs)
 
 
-def application(factory=None) -> dict:
+def application(factory=None, ahead: bool | None = None) -> dict:
     """``{"/": Bokeh application}`` of the dashboard for ``pn.serve``: the session
     factory (``create_app`` unless given) behind :class:`app.gate.SessionGate`, so new
-    sessions' pages are built one at a time."""
+    sessions' pages are built one at a time; ``ahead`` (default: without a factory of
+    its own) builds the next page's dashboard while the gate is idle (:func:`build_spare`,
+    taken by :func:`create_app`)."""
     from panel.io.application import build_applications
 
     apps = build_applications({"/": factory or create_app}, title="railmodel")
@@ -1676,4 +1709,6 @@ def application(factory=None) -> dict:
     apps["/"].gate.after_build.append(shell.hold_until_loaded)
     # the built page frozen out of the collector's scans (closed pages' cycles later)
     apps["/"].gate.after_build.append(collector.page_built)
+    if ahead if ahead is not None else factory is None:  # the next page built, when idle
+        apps["/"].gate.idle.append(build_spare)
     return apps

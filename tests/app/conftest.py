@@ -46,7 +46,7 @@ def server():
     """(base URL, list of the Dashboards of the sessions opened so far)."""
     pn = pytest.importorskip("panel")
     from railmodel.app import shell
-    from railmodel.app.main import application, create_app, page_shell, warm_up
+    from railmodel.app.main import application, build_spare, create_app, page_shell, warm_up
 
     sessions = []
 
@@ -58,8 +58,9 @@ def server():
 
     warm_up()
     shell.install(page_shell)  # as app.main.serve: pages answered from one HTML shell
+    build_spare()  # and the first page's dashboard built ahead, the next ones when idle
     port = _free_port()
-    srv = pn.serve(application(factory), port=port, address="127.0.0.1", threaded=True,
+    srv = pn.serve(application(factory, ahead=True), port=port, address="127.0.0.1", threaded=True,
                    show=False,
                    liveness=True, websocket_origin=[f"127.0.0.1:{port}"])
     url = f"http://127.0.0.1:{port}"

@@ -334,3 +334,27 @@ def test_the_document_a_page_pulls_is_serialized_off_the_event_loop(server, page
     url, _ = server
     open_app(page, url)  # its cut-on markers came with the document
     assert made and "loop" not in made, made
+
+
+def test_a_page_takes_the_dashboard_built_ahead_and_its_link_applies(server, page):
+    """``app.main.build_spare``: the next session's dashboard is built while the session
+    gate is idle (a page request then only applies its URL query and makes the Bokeh
+    models: 0.2-0.5 s less on the first plot's path). The page's session takes it, with
+    its link's values applied, and the next one is built after it: no two sessions share
+    one."""
+    import math
+
+    from railmodel.app import main
+
+    url, sessions = server
+    wait_for(lambda: main._SPARE, what="a dashboard built ahead")
+    ahead = main._SPARE[0][0]
+    open_app(page, url, "?preset=thesis-bibloc&pad.ky=3e8")
+    dash = sessions[-1]
+    assert dash is ahead and dash._doc is not None and dash._doc.session_context is not None
+    assert dash.state.preset == "thesis-bibloc"
+    assert math.isclose(dash.state.config.get("pad.ky"), 3e8, rel_tol=1e-12)
+    wait_for(lambda: "updated in" in status(page), what="its first view drawn")
+    wait_for(lambda: main._SPARE and main._SPARE[0][0] is not ahead,
+             what="the next one built ahead")
+    assert all(d is not main._SPARE[0][0] for d in sessions)
