@@ -11,6 +11,7 @@ or the last one closed. The pages here are a plain Panel page of 60 sliders (abo
 
 import asyncio
 import gc
+import threading
 import weakref
 
 import pytest
@@ -64,8 +65,12 @@ def _close(app, session) -> None:
     handler Bokeh's server adds to every application), then its end."""
     from bokeh.application.handlers.document_lifecycle import DocumentLifecycleHandler
 
-    asyncio.run(DocumentLifecycleHandler().on_session_destroyed(
-        session.document.session_context))
+    context = session.document.session_context
+    # in a thread of its own: the browser tests leave an event loop running in this one
+    runner = threading.Thread(target=lambda: asyncio.run(
+        DocumentLifecycleHandler().on_session_destroyed(context)))
+    runner.start()
+    runner.join()
     session.destroy()
 
 
