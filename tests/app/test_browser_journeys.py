@@ -145,10 +145,13 @@ def test_busy_indicator_shown_while_a_monobloc_preset_computes(server, page):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 13, not met on this loaded machine: the monobloc compute now "
-                   "runs in a compute process (app.jobs), yet at load average 14-18 on 2 cores "
-                   "the other session's steps took 2.5-18 s, and 9-14 s with no other session "
-                   "computing at all (browser and server starved alike; bound 1 s)",
+@pytest.mark.xfail(reason="issue 13, open: on 2026-12-22 (machine idle, fast) the first two "
+                   "steps drew in time, then the third click, given right after the second "
+                   "step's plot update, was not applied (pad.ky unchanged after 20 s), on this "
+                   "stop's main and on the last stop's alike; with a 3 s pause between clicks "
+                   "all four steps drew, and one session's six clicks right after each update "
+                   "were all applied. Not traced further. Earlier, at load average 14-18 on 2 "
+                   "cores, the steps took 2.5-18 s (bound 1 s)",
                    strict=False)
 def test_other_session_stays_live_while_one_opens_a_monobloc_preset(server, browser):
     url, sessions = server
