@@ -129,24 +129,13 @@ def _check(res: dict) -> None:
     assert res["liveness_worst_s"] < LIVENESS_S
 
 
-XFAIL_LOAD = ("issue 16, /liveness not met on this 2-core machine with the 20 pages' browser on "
-              "it: page requests are answered from one HTML shell, new sessions' documents "
-              "are built one at a time in a worker thread, views are drawn and rendered in "
-              "the drawing thread and only put in the page on the loop (app.gate, "
-              "app.shell), but single pieces of the loop's work (a page's document "
-              "serialized for its browser, a new view's figures put in a page: Bokeh walks "
-              "and serializes the models on the loop) still take seconds under this load. "
-              "Runs of 2026-12-22, one after another on this machine (noisy: the stop "
-              "before's main 4.98 and 7.69 s in two runs): last stop's main 4.22 s; without "
-              "the template's process-wide busy spinner 2.88-4.98 s; with sessions held "
-              "until their page is loaded (20 builds for 20 pages, was 27-29: Bokeh had "
-              "discarded 8-9 unconnected sessions) 7.92 s, no cross-talk (20 of 20 "
-              "sessions drew their own cut-ons), 192 steps (p50 5.0 s), pages opened in up "
-              "to 52.8 s, first views in up to 109.3 s, /liveness p50 4 ms (bound 2 s on "
-              "the worst)")
-
-
+#: runs of 2026-12-22 on this machine (idle otherwise; one after another): before this
+#: stop's changes 1.65 s (the four slowest answers of five were the server's full
+#: garbage collections, growing with the sessions to 1.67 s); with pages frozen out of the
+#: collector's scans (app.collector) 1.92 and 1.27 s; with the document's serialization off
+#: the loop too (app.gate.pull_off_the_loop) 0.69, 0.61 s, and 0.54 s on Python 3.13
+#: (Bokeh 3.10); with RAILMODEL_GC_FREEZE=0 and the rest 0.86 s (the server's full
+#: collections up to 1.31 s); on the stop before, the machine about twice as slow, 2.9-7.9 s.
 @pytest.mark.slow
-@pytest.mark.xfail(reason=XFAIL_LOAD, strict=False)
 def test_twenty_sessions_for_three_minutes_no_cross_talk_liveness_fast(tmp_path):
     _check(_load(tmp_path, 180.0))
