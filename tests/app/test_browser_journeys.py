@@ -145,14 +145,6 @@ def test_busy_indicator_shown_while_a_monobloc_preset_computes(server, page):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(reason="issue 13, open: on 2026-12-22 (machine idle, fast) the first two "
-                   "steps drew in time, then the third click, given right after the second "
-                   "step's plot update, was not applied (pad.ky unchanged after 20 s), on this "
-                   "stop's main and on the last stop's alike; with a 3 s pause between clicks "
-                   "all four steps drew, and one session's six clicks right after each update "
-                   "were all applied. Not traced further. Earlier, at load average 14-18 on 2 "
-                   "cores, the steps took 2.5-18 s (bound 1 s)",
-                   strict=False)
 def test_other_session_stays_live_while_one_opens_a_monobloc_preset(server, browser):
     url, sessions = server
     c1, c2 = browser.new_context(), browser.new_context()
@@ -166,6 +158,12 @@ def test_other_session_stays_live_while_one_opens_a_monobloc_preset(server, brow
     p2.locator(".rm-key-pad-ky .noUi-base").scroll_into_view_if_needed()  # the sidebar scrolls on its own
     box = p2.locator(".rm-key-pad-ky .noUi-base").bounding_box()
     for i in range(4):
+        # noUiSlider ignores a click on its track while the last one's 300 ms animation
+        # runs (its "tap" state): the steps now draw faster than that, and the third click,
+        # given at once, was dropped by the slider (nothing sent; the test had waited for it
+        # 20-60 s and been marked as a timing failure). The step is timed from the click.
+        wait_for(lambda: p2.locator(".rm-key-pad-ky .noUi-state-tap").count() == 0,
+                 what="the slider's last click animated")
         before = spans(p2)
         t0 = time.perf_counter()
         p2.mouse.click(box["x"] + (0.3 + 0.1 * i) * box["width"], box["y"] + box["height"] / 2)
