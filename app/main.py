@@ -1709,6 +1709,8 @@ def application(factory=None, ahead: bool | None = None) -> dict:
     apps["/"].gate.after_build.append(shell.hold_until_loaded)
     # the built page frozen out of the collector's scans (closed pages' cycles later)
     apps["/"].gate.after_build.append(collector.page_built)
-    if ahead if ahead is not None else factory is None:  # the next page built, when idle
+    if ahead is None:
+        ahead = factory is None
+    if ahead:  # the next page's dashboard built while the gate is idle
         apps["/"].gate.idle.append(build_spare)
     return apps
