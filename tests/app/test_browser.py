@@ -349,12 +349,11 @@ def test_a_page_takes_the_dashboard_built_ahead_and_its_link_applies(server, pag
     url, sessions = server
     wait_for(lambda: main._SPARE, what="a dashboard built ahead")
     ahead = main._SPARE[0][0]
-    open_app(page, url, "?preset=thesis-bibloc&pad.ky=3e8")
+    open_ready(page, url, "?preset=thesis-bibloc&pad.ky=3e8")  # its first view drawn
     dash = sessions[-1]
     assert dash is ahead and dash._doc is not None and dash._doc.session_context is not None
-    assert dash.state.preset == "thesis-bibloc"
+    assert dash.state.preset == "thesis-bibloc" and "updated in" in status(page)
     assert math.isclose(dash.state.config.get("pad.ky"), 3e8, rel_tol=1e-12)
-    wait_for(lambda: "updated in" in status(page), what="its first view drawn")
     wait_for(lambda: main._SPARE and main._SPARE[0][0] is not ahead,
              what="the next one built ahead")
     assert all(d is not main._SPARE[0][0] for d in sessions)
