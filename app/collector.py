@@ -95,18 +95,14 @@ def reclaim() -> None:
         _STATE.update(closed=0, last=time.monotonic(), scheduled=False)
         _STATE["reclaims"] += 1
     gc.unfreeze()
-    gc.collect()
-    gc.freeze()
+    freeze()
 
 
 def stats() -> dict:
-    """Pages open and closed since the last reclaim, reclaims and freezes so far, objects
-    frozen and objects a collection scans now."""
+    """Freezing on, pages open and closed since the last reclaim, reclaims and freezes so
+    far."""
     with _LOCK:
-        out = {k: _STATE[k] for k in ("on", "live", "closed", "reclaims", "freezes")}
-    out["frozen"] = gc.get_freeze_count()
-    out["scanned"] = len(gc.get_objects())
-    return out
+        return {k: _STATE[k] for k in ("on", "live", "closed", "reclaims", "freezes")}
 
 
 def page_built(doc) -> None:
