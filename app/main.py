@@ -1603,8 +1603,7 @@ def create_app():
         dash, page = spare
         dash._doc = doc
     else:
-        dash = Dashboard()
-        page = layout.page(dash)
+        dash, page = _new_page()
     # the URL query is applied and the first view's compute starts now, not when the
     # page's socket connects, and (unless other pages wait for the gate) the first view
     # is drawn into the page here: it arrives with the document (one transfer and one
@@ -1627,11 +1626,16 @@ def build_spare() -> None:
     with _SPARE_LOCK:
         if _SPARE:
             return
-    dash = Dashboard()
-    page = layout.page(dash)
+    spare = _new_page()
     with _SPARE_LOCK:
         if not _SPARE:
-            _SPARE.append((dash, page))
+            _SPARE.append(spare)
+
+
+def _new_page() -> tuple:
+    """A new (Dashboard, its page in the template), not started."""
+    dash = Dashboard()
+    return dash, layout.page(dash)
 
 
 def _take_spare():
@@ -1641,7 +1645,7 @@ def _take_spare():
 
 def page_shell():
     """A page like every session's, never started: the HTML shell of :mod:`app.shell`."""
-    return layout.page(Dashboard())
+    return _new_page()[1]
 
 
 def warm_up(processes: bool = True) -> None:
